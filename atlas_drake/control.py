@@ -1,0 +1,379 @@
+"""ComputedTorqueController: contact-consistent computed torque for floating-base Atlas.
+
+The thesis' law ``tau = M (q''_d + Kd e' + Kp e) + C q' + g - J^T F`` made exact for a
+robot that stands on its feet instead of being bolted to the world. Each tick:
+
+1. Desired joint accelerations ``a* = q''_d + Kd (v_d - v) + Kp (q_d - q)``.
+2. The full acceleration v' (base included) closest to a* (least squares over the
+   joints) that keeps every stance sole still: ``J_S v' + J'_S v = 0``. In single
+   support the base acceleration follows from the 6x6 sole Jacobian; in double
+   support the closed chain through the pelvis also corrects the leg joints.
+3. ``tau_id = M v' + C v - tau_g`` by Drake's recursive inverse dynamics.
+4. Contact forces: the 6 unactuated (base) rows of ``tau_id`` must come from the
+   ground. Each stance sole's force is a non-negative combination of the edges of a
+   friction pyramid (``friction_pyramid_mu``) at the 4 corners of its contact
+   rectangle, so every solution has positive normal force, lies in the friction cone
+   and has its centre of pressure (CoP) inside the sole. The weights beta solve
+   ``min |G beta - tau_b|^2 + sum_i r_i beta_i^2, beta >= 0`` with
+   ``r_i = force_regularization / (share_foot + share_floor)``: this is how the 6
+   free directions of double support (the internal force between the feet) are
+   resolved: the smallest edge forces, shifted toward the foot that carries the CoM
+   (a foot's share is where the CoM's ground projection lies on the segment between
+   the two sole centres), so a foot unloads smoothly before it lifts. The
+   unconstrained minimiser (closed form, a 6x6 solve) is used when all its weights are
+   non-negative (then it *is* the constrained one); otherwise ``scipy.optimize.nnls``.
+5. ``u = (tau_id - sum_feet J_S^T F_S)`` on the actuated rows, clamped to the effort
+   limits.
+
+Mode ``pd_gravity`` (the baseline the thesis argues against) applies
+``u = diag(M_nominal) (Kp e + Kd e') + gravity compensation``, the gravity torques
+being computed with the same contact-force distribution (v' = 0, v = 0); it has no
+mass-matrix coupling, no Coriolis terms and no acceleration feedforward.
+
+Frames: W world; S the sole frame of a foot (``robot.SoleGeometry``), origin So at
+the centre of the sole's contact rectangle. Spatial vectors are Drake's
+``[rotational; translational]``.
+"""
+
+from enum import IntEnum
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from scipy.linalg.lapack import dgesv, dposv
+from scipy.optimize import nnls
+
+from atlas_drake.robot import SIDES, SOLE, AtlasModel
+from atlas_drake.scenario import ControllerConfig
+
+
+class SupportMode(IntEnum):
+    """Which soles are on the ground and constrained; the value of ``support_mode``."""
+
+    DOUBLE = 0
+    LEFT = 1  # standing on the left foot only
+    RIGHT = 2  # standing on the right foot only
+
+
+STANCE_SIDES = {
+    SupportMode.DOUBLE: ("left", "right"),
+    SupportMode.LEFT: ("left",),
+    SupportMode.RIGHT: ("right",),
+    -1: (),  # no stance foot (a flight phase; only for completeness)
+}
+_kV = JacobianWrtVariable.kV
+_ZERO3 = np.zeros(3)
+
+#: Entries of one foot's block of the ``diagnostics`` output.
+FOOT_DIAGNOSTICS = (
+    "tau_x", "tau_y", "tau_z",  # implied contact torque about So, in S [N m]
+    "f_x", "f_y", "f_z",  # implied contact force, in S [N]; f_z is the normal force
+    "cop_x", "cop_y",  # centre of pressure in S [m] (0 when f_z = 0)
+    "cop_margin",  # distance of the CoP inside the sole rectangle's edge [m]
+    "friction_ratio",  # |f_xy| / f_z [-]
+    "in_stance",  # 1 when this foot is a stance foot this tick
+    "feasible",  # 1 when f_z > 0, friction ratio <= mu, CoP margin >= 0 (or not in stance)
+)
+#: Entries that follow the two foot blocks (left, then right).
+GLOBAL_DIAGNOSTICS = (
+    "residual",  # |G beta - tau_b|: base wrench the contacts cannot give [N, N m]
+    "feasible",  # 1 when both feet are feasible and residual <= feasibility_tolerance
+    "solver",  # 0 closed form, 1 NNLS (constraints active), -1 no stance foot
+    "clamped_joints",  # number of joints whose torque hit the effort limit
+)
+DIAGNOSTIC_NAMES = tuple(
+    [f"{side}_{n}" for side in SIDES for n in FOOT_DIAGNOSTICS]
+    + list(GLOBAL_DIAGNOSTICS)
+)
+_NF = len(FOOT_DIAGNOSTICS)
+
+
+def friction_pyramid_wrenches(mu: float) -> np.ndarray:
+    """E_S (6, 16): spatial forces at So, in S, of unit edge forces at the sole corners.
+
+    Column 4 k + j is the unit vector ``normalize(t_j * mu + n)`` (n = +z, t_j in
+    +x, -x, +y, -y) applied at corner k of ``SoleGeometry.corners_S``.
+    """
+    tangents = np.array([[1, 0], [-1, 0], [0, 1], [0, -1]], dtype=float)
+    columns = []
+    for corner in SOLE.corners_S():
+        for t in tangents:
+            d = np.array([mu * t[0], mu * t[1], 1.0])
+            d /= np.linalg.norm(d)
+            columns.append(np.concatenate([np.cross(corner, d), d]))
+    return np.array(columns).T
+
+
+class ContactSolution:
+    """What one tick of the controller computed (the controller's cache entry)."""
+
+    def __init__(self, num_joints: int):
+        self.u = np.zeros(num_joints)  # actuation after clamping, actuator order [N m]
+        self.u_raw = np.zeros(num_joints)  # before clamping [N m]
+        self.stance = ()  # stance sides, in SIDES order
+        self.beta = np.zeros(0)  # edge-force weights, stance feet in order [N]
+        self.residual = 0.0  # |G beta - tau_b| [N, N m]
+        self.solver = -1  # 0 closed form, 1 NNLS, -1 no stance foot
+
+    def wrenches(self, E: np.ndarray) -> dict:
+        """F_S per side (6): implied contact wrench at So, in S; zero off stance."""
+        k = E.shape[1]
+        out = {s: np.zeros(6) for s in SIDES}
+        for i, side in enumerate(self.stance):
+            out[side] = E @ self.beta[i * k : (i + 1) * k]
+        return out
+
+
+class ComputedTorqueController(LeafSystem):
+    """Computed-torque control of Atlas over its stance feet (see the module docstring).
+
+    Input ports:
+    - ``estimated_state`` (nq + nv = 73): plant positions and velocities [m, rad, m/s, rad/s].
+    - ``desired_state`` (60): q_d then v_d of the 30 actuated joints, actuator order
+      (``AtlasModel.joint_names``) [rad, rad/s].
+    - ``desired_acceleration`` (30): q''_d, actuator order [rad/s^2]; zero when
+      unconnected.
+    - ``support_mode`` (1): a ``SupportMode`` value (0 both feet, 1 left, 2 right).
+
+    Output ports:
+    - ``actuation`` (30): joint torques in actuator order [N m], for the plant's
+      actuation input.
+    - ``diagnostics`` (26): ``DIAGNOSTIC_NAMES``: per foot the implied contact wrench
+      at the sole centre in the sole frame, its CoP, margins and feasibility; then the
+      fit residual, overall feasibility, solver used and clamp count.
+    """
+
+    def __init__(
+        self,
+        plant: MultibodyPlant,
+        model: AtlasModel,
+        config: ControllerConfig,
+        q_nominal: np.ndarray,
+    ):
+        super().__init__()
+        self._plant = plant
+        self._model = model
+        self._config = config
+        self._context = plant.CreateDefaultContext()
+        self._forces = MultibodyForces(plant)
+        self._world = plant.world_frame()
+        self._sole_frames = {s: model.sole_frame(plant, s) for s in SIDES}
+        self._qi, self._vi = model.q_index, model.v_index
+        nv = plant.num_velocities()
+        self._n, self._nq = len(model.joint_names), plant.num_positions()
+        self._qv_in_x = np.concatenate([self._qi, self._nq + self._vi])
+        self._vj_from_actuator = self._vi - 6  # actuator order -> joint rows of v
+        self._instances = [model.instance]
+        self._vdot = np.zeros(nv)
+        self._base = np.setdiff1d(np.arange(nv), self._vi)
+        if len(self._base) != 6 or not np.array_equal(self._base, np.arange(6)):
+            raise ValueError("expected the floating base's 6 velocities first in v")
+        kp, kd = model.gain_vector(config.gains)
+        self._gains = np.hstack([np.diag(kp), np.diag(kd)])  # a = [Kp Kd] [e; e']
+        self._limits = model.effort_limits * config.effort_limit_scale
+        self._E = friction_pyramid_wrenches(config.friction_pyramid_mu)
+        self._k = k = self._E.shape[1]
+        self._share_floor = config.share_floor
+        self._inv_reg = 1.0 / config.force_regularization
+        self._r_inv1 = np.full(k, (1.0 + config.share_floor) * self._inv_reg)
+        self._r_inv2 = np.zeros(2 * k)  # double support, left columns first
+        self._G2 = np.zeros((6, 2 * k))
+        self._eye6 = np.eye(6)
+        self._mu = config.friction_pyramid_mu
+        self._pd_gravity = config.mode == "pd_gravity"
+        # Diagonal of M at the nominal posture, for the pd_gravity baseline.
+        plant.SetPositions(self._context, q_nominal)
+        self._m_diag = np.diag(plant.CalcMassMatrix(self._context))[self._vi].copy()
+        self._zero_vj = np.zeros(nv - 6)
+
+        nx = plant.num_positions() + plant.num_velocities()
+        n = len(model.joint_names)
+        self._state_port = self.DeclareVectorInputPort(name="estimated_state", size=nx)
+        self._desired_port = self.DeclareVectorInputPort(name="desired_state", size=2 * n)
+        self._accel_port = self.DeclareVectorInputPort(name="desired_acceleration", size=n)
+        self._mode_port = self.DeclareVectorInputPort(name="support_mode", size=1)
+        self._solution = self.DeclareCacheEntry(
+            description="contact-consistent torques",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make(ContactSolution(n)), calc=self._calc_solution
+            ),
+            prerequisites_of_calc={self.all_input_ports_ticket()},
+        )
+        ticket = {self._solution.ticket()}
+        self.DeclareVectorOutputPort(
+            "actuation", n, self._calc_actuation, prerequisites_of_calc=ticket
+        )
+        self.DeclareVectorOutputPort(
+            "diagnostics",
+            BasicVector(len(DIAGNOSTIC_NAMES)),
+            self._calc_diagnostics,
+            prerequisites_of_calc=ticket,
+        )
+
+    # ------------------------------------------------------------------ solve
+    def _calc_solution(self, context, value) -> None:
+        sol = value.get_mutable_value()
+        plant, ctx, n = self._plant, self._context, self._n
+        x = self._state_port.Eval(context)
+        plant.SetPositionsAndVelocities(ctx, x)
+        err = self._desired_port.Eval(context) - x[self._qv_in_x]  # [e; e'] actuator order
+        stance = STANCE_SIDES[int(self._mode_port.Eval(context)[0])]
+        J = [self._jacobian(self._sole_frames[s]) for s in stance]
+
+        if self._pd_gravity:
+            tau = -plant.CalcGravityGeneralizedForces(ctx)
+        else:
+            a_star = self._gains @ err
+            if self._accel_port.HasValue(context):
+                a_star += self._accel_port.Eval(context)
+            vdot = self._consistent_acceleration(a_star, J, stance)
+            plant.CalcForceElementsContribution(ctx, self._forces)
+            tau = plant.CalcInverseDynamics(ctx, vdot, self._forces)
+
+        contact = self._distribute(tau[:6], J, stance, sol)  # joint rows of sum J^T F
+        u = (tau[6:] - contact)[self._vj_from_actuator]
+        if self._pd_gravity:
+            u += self._m_diag * (self._gains @ err)
+        sol.u_raw = u
+        np.minimum(np.maximum(u, -self._limits), self._limits, out=sol.u)
+
+    def _jacobian(self, frame, frame_A=None) -> np.ndarray:
+        """J_V_AS_S (6, nv): spatial velocity Jacobian of So in frame_A (default W), in S."""
+        return self._plant.CalcJacobianSpatialVelocity(
+            self._context, _kV, frame, _ZERO3, frame_A or self._world, frame
+        )
+
+    def _bias(self, frame, frame_A=None) -> np.ndarray:
+        """J'_S v (6): spatial acceleration bias of So in frame_A (default W), in S."""
+        return self._plant.CalcBiasSpatialAcceleration(
+            self._context, _kV, frame, _ZERO3, frame_A or self._world, frame
+        ).get_coeffs()
+
+    def _consistent_acceleration(self, a_star, J, stance) -> np.ndarray:
+        """v' (nv): joints as close to a_star as the stance constraints allow.
+
+        Double support: the left sole must not accelerate relative to the right
+        sole, ``J_rel v' + J'_rel v = 0``; J_rel has no base columns, so this is a
+        constraint ``A v'_j = b`` on the joints alone, met by the least-squares
+        (minimum-norm) correction of a_star. Then the base acceleration keeps the
+        (last) stance sole still in the world: a 6x6 solve.
+        """
+        vdot = self._vdot
+        vj = vdot[6:]
+        vj[self._vj_from_actuator] = a_star
+        if not stance:
+            vdot[:6] = 0.0
+            return vdot
+        if len(stance) == 2:
+            left, right = self._sole_frames["left"], self._sole_frames["right"]
+            A = self._jacobian(left, right)[:, 6:]
+            r = self._bias(left, right) + A @ vj
+            vj -= A.T @ dposv(A @ A.T, r)[1]
+        J1 = J[-1]
+        rhs = self._bias(self._sole_frames[stance[-1]]) + J1[:, 6:] @ vj
+        vdot[:6] = dgesv(J1[:, :6], rhs)[2]
+        vdot[:6] *= -1.0
+        return vdot
+
+    def _distribute(self, tau_b, J, stance, sol: ContactSolution) -> np.ndarray:
+        """Contact wrenches that give the base rows tau_b (see the module docstring).
+
+        Fills ``sol`` (stance, beta, residual, solver) and returns the joint rows
+        (v order) of sum_feet J_S^T F_S.
+        """
+        sol.stance = stance
+        k = self._k
+        if not stance:
+            sol.beta = np.zeros(2 * k)
+            sol.residual, sol.solver = float(np.sqrt(tau_b @ tau_b)), -1
+            return self._zero_vj
+        if len(stance) == 2:
+            G, r_inv = self._G2, self._r_inv2
+            np.matmul(J[0][:, :6].T, self._E, out=G[:, :k])
+            np.matmul(J[1][:, :6].T, self._E, out=G[:, k:])
+            share = self._left_share()
+            r_inv[:k] = (share + self._share_floor) * self._inv_reg
+            r_inv[k:] = (1.0 - share + self._share_floor) * self._inv_reg
+        else:
+            G, r_inv = J[0][:, :6].T @ self._E, self._r_inv1
+        GR = G * r_inv
+        K = GR @ G.T
+        K += self._eye6
+        y = dposv(K, tau_b)[1]
+        beta = GR.T @ y
+        if beta.min() >= 0.0:
+            # The unconstrained minimiser is feasible, so it is the solution; its
+            # fit residual G beta - tau_b equals -y.
+            sol.solver, sol.residual = 0, float(np.sqrt(y @ y))
+        else:
+            A = np.vstack([G, np.diag(1.0 / np.sqrt(r_inv))])
+            beta = nnls(A, np.concatenate([tau_b, np.zeros(len(beta))]), maxiter=500)[0]
+            res = G @ beta - tau_b
+            sol.solver, sol.residual = 1, float(np.sqrt(res @ res))
+        sol.beta = beta
+        if len(stance) == 2:
+            F_l, F_r = self._E @ beta[:k], self._E @ beta[k:]
+            return J[0][:, 6:].T @ F_l + J[1][:, 6:].T @ F_r
+        return J[0][:, 6:].T @ (self._E @ beta)
+
+    def _left_share(self) -> float:
+        """The left foot's load share: where the CoM lies from the right sole centre (0)
+        to the left one (1), clipped to [0, 1]."""
+        ctx = self._context
+        pl = self._sole_frames["left"].CalcPoseInWorld(ctx).translation()
+        pr = self._sole_frames["right"].CalcPoseInWorld(ctx).translation()
+        c = self._plant.CalcCenterOfMassPositionInWorld(ctx, self._instances)
+        dx, dy = pl[0] - pr[0], pl[1] - pr[1]
+        t = ((c[0] - pr[0]) * dx + (c[1] - pr[1]) * dy) / (dx * dx + dy * dy)
+        return min(max(t, 0.0), 1.0)
+
+    # ---------------------------------------------------------------- outputs
+    def _calc_actuation(self, context, output) -> None:
+        output.SetFromVector(self._solution.Eval(context).u)
+
+    def _calc_diagnostics(self, context, output) -> None:
+        sol = self._solution.Eval(context)
+        output.SetFromVector(
+            diagnostics_vector(sol, self._E, self._mu, self._config.feasibility_tolerance, self._limits)
+        )
+
+
+def foot_feasibility(F_S: np.ndarray, mu: float) -> tuple[float, float, float, float, bool]:
+    """(cop_x, cop_y, cop_margin, friction_ratio, feasible) of a wrench at So in S."""
+    fz = F_S[5]
+    if fz <= 0.0:
+        return 0.0, 0.0, -SOLE.length, np.inf, False
+    cop_x, cop_y = -F_S[1] / fz, F_S[0] / fz
+    margin = min(0.5 * SOLE.length - abs(cop_x), 0.5 * SOLE.width - abs(cop_y))
+    ratio = float(np.hypot(F_S[3], F_S[4]) / fz)
+    feasible = margin >= -1e-9 and ratio <= mu + 1e-9
+    return cop_x, cop_y, margin, ratio, feasible
+
+
+def diagnostics_vector(
+    sol: ContactSolution, E: np.ndarray, mu: float, tolerance: float, limits: np.ndarray
+) -> np.ndarray:
+    """The ``diagnostics`` output (DIAGNOSTIC_NAMES) of one solution."""
+    out = np.zeros(len(DIAGNOSTIC_NAMES))
+    all_ok = bool(sol.stance)
+    wrenches = sol.wrenches(E)
+    for i, side in enumerate(SIDES):
+        block = out[i * _NF : (i + 1) * _NF]
+        F = wrenches[side]
+        block[:6] = F
+        in_stance = side in sol.stance
+        cop_x, cop_y, margin, ratio, ok = foot_feasibility(F, mu)
+        if in_stance:
+            block[6:10] = cop_x, cop_y, margin, ratio
+        block[10] = float(in_stance)
+        block[11] = float(ok or not in_stance)
+        all_ok &= bool(block[11])
+    out[2 * _NF :] = (
+        sol.residual,
+        float(all_ok and sol.residual <= tolerance),
+        sol.solver,
+        np.count_nonzero(np.abs(sol.u_raw) > limits),
+    )
+    return out

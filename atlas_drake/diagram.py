@@ -1,0 +1,161 @@
+"""The one diagram factory: Atlas, its controller, a target source and the loggers.
+
+``build_station(scenario, targets=...)`` is used by the command-line tools, the
+notebooks, the tests and the benchmarks alike. Every system is named; the
+returned :class:`Station` keeps handles to the systems and loggers callers read.
+
+The target source is any System with output ports ``desired_state`` (60: q_d, v_d
+in actuator order) and ``support_mode`` (1), and optionally
+``desired_acceleration`` (30). Input ports of the source named ``estimated_state``
+(plant state) or ``contact_results`` (the plant's ContactResults) are connected
+automatically. With ``targets=None`` the robot holds its nominal posture in double
+support.
+"""
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import Diagram, DiagramBuilder, System
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, VectorLogSink
+
+from atlas_drake.control import ComputedTorqueController, SupportMode
+from atlas_drake.robot import AtlasModel, add_atlas, nominal_posture
+from atlas_drake.scenario import Scenario
+
+#: A callable that builds the target source once the plant exists.
+TargetFactory = Callable[[MultibodyPlant, AtlasModel, np.ndarray], System]
+
+
+@dataclass
+class Station:
+    """A built diagram and the handles callers need."""
+
+    diagram: Diagram
+    plant: MultibodyPlant
+    model: AtlasModel
+    controller: ComputedTorqueController
+    targets: System
+    q_nominal: np.ndarray  # plant positions of the nominal standing posture
+    loggers: dict = field(default_factory=dict)  # name -> VectorLogSink
+    meshcat: Meshcat | None = None
+    visualizer: MeshcatVisualizer | None = None
+    scenario: Scenario | None = None
+
+    def log(self, name: str, context) -> tuple[np.ndarray, np.ndarray]:
+        """(times (N,), data (N, size)) of a logger in a diagram context."""
+        sink: VectorLogSink = self.loggers[name]
+        log = sink.FindLog(context)
+        return log.sample_times().copy(), log.data().T.copy()
+
+
+def build_station(
+    scenario: Scenario,
+    targets: TargetFactory | None = None,
+    meshcat: Meshcat | None = None,
+) -> Station:
+    """Builds plant + controller + target source + loggers (+ Meshcat if given)."""
+    scenario.validate()
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
+    plant.set_name("plant")
+    model = add_atlas(
+        plant,
+        scenario.model_url,
+        scenario.ground_static_friction,
+        scenario.ground_dynamic_friction,
+    )
+    plant.Finalize()
+    model.finalize(plant)
+    q_nominal = nominal_posture(plant, model, scenario.stand)
+
+    controller = builder.AddNamedSystem(
+        "controller",
+        ComputedTorqueController(plant, model, scenario.controller, q_nominal),
+    )
+    if targets is None:
+        source = builder.AddNamedSystem("targets", _hold_posture(model, q_nominal))
+    else:
+        source = targets(plant, model, q_nominal)
+        if source.get_name() == "":
+            source.set_name("targets")
+        builder.AddSystem(source)
+
+    state = plant.get_state_output_port(model.instance)
+    builder.Connect(state, controller.GetInputPort("estimated_state"))
+    builder.Connect(source.GetOutputPort("desired_state"), controller.GetInputPort("desired_state"))
+    builder.Connect(source.GetOutputPort("support_mode"), controller.GetInputPort("support_mode"))
+    if source.HasOutputPort("desired_acceleration"):
+        builder.Connect(
+            source.GetOutputPort("desired_acceleration"),
+            controller.GetInputPort("desired_acceleration"),
+        )
+    if source.HasInputPort("estimated_state"):
+        builder.Connect(state, source.GetInputPort("estimated_state"))
+    if source.HasInputPort("contact_results"):
+        builder.Connect(
+            plant.get_contact_results_output_port(), source.GetInputPort("contact_results")
+        )
+    builder.Connect(
+        controller.GetOutputPort("actuation"), plant.get_actuation_input_port(model.instance)
+    )
+
+    period = scenario.publish_period
+    loggers = {
+        "state": LogVectorOutput(state, builder, period),
+        "actuation": LogVectorOutput(controller.GetOutputPort("actuation"), builder, period),
+        "targets": LogVectorOutput(source.GetOutputPort("desired_state"), builder, period),
+        "support_mode": LogVectorOutput(source.GetOutputPort("support_mode"), builder, period),
+        "diagnostics": LogVectorOutput(controller.GetOutputPort("diagnostics"), builder, period),
+    }
+    for name, sink in loggers.items():
+        sink.set_name(f"log_{name}")
+
+    visualizer = None
+    if meshcat is not None:
+        params = MeshcatVisualizerParams(
+            publish_period=scenario.meshcat_publish_period, role=Role.kIllustration
+        )
+        visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params)
+
+    diagram = builder.Build()
+    diagram.set_name("atlas_station")
+    return Station(
+        diagram=diagram,
+        plant=plant,
+        model=model,
+        controller=controller,
+        targets=source,
+        q_nominal=q_nominal,
+        loggers=loggers,
+        meshcat=meshcat,
+        visualizer=visualizer,
+        scenario=scenario,
+    )
+
+
+def _hold_posture(model: AtlasModel, q_nominal: np.ndarray) -> System:
+    """A source of the nominal joint targets (zero velocity) in double support."""
+    builder = DiagramBuilder()
+    q_d = q_nominal[model.q_index]
+    desired = builder.AddNamedSystem(
+        "desired_state", ConstantVectorSource(np.concatenate([q_d, np.zeros_like(q_d)]))
+    )
+    mode = builder.AddNamedSystem("support_mode", ConstantVectorSource([float(SupportMode.DOUBLE)]))
+    builder.ExportOutput(desired.get_output_port(), "desired_state")
+    builder.ExportOutput(mode.get_output_port(), "support_mode")
+    return builder.Build()
+
+
+def make_simulator(station: Station, q0: np.ndarray | None = None) -> Simulator:
+    """A Simulator with the plant at q0 (default: nominal posture) and at rest."""
+    simulator = Simulator(station.diagram)
+    context = simulator.get_mutable_context()
+    plant_context = station.plant.GetMyMutableContextFromRoot(context)
+    station.plant.SetPositions(plant_context, station.q_nominal if q0 is None else q0)
+    station.plant.SetVelocities(plant_context, np.zeros(station.plant.num_velocities()))
+    simulator.Initialize()
+    return simulator

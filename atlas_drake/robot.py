@@ -1,0 +1,285 @@
+"""Atlas in a MultibodyPlant: the model, its joint groups, soles and standing posture.
+
+``add_atlas(plant, scenario)`` adds the robot and the ground to a plant (before
+``Finalize``) and returns an :class:`AtlasModel` with everything callers need.
+After ``plant.Finalize()``, call ``model.finalize(plant)`` to fill the actuator
+order and the index maps, then ``nominal_posture(plant, model, scenario.stand)``
+for the standing configuration.
+
+Conventions used throughout the package:
+- World frame W: z up, x forward (the walking direction), y to the robot's left.
+- "Joint order" means *actuator order*: the order of the plant's joint actuators,
+  which is the order of the URDF's transmissions (``model.joint_names``).
+- The sole frame ``{l,r}_sole`` (S) is fixed to the foot at the centre of the sole's
+  contact rectangle, on the sole plane, axes parallel to the foot frame.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.geometry import Box, HalfSpace
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
+from pydrake.multibody.tree import FixedOffsetFrame, ModelInstanceIndex
+
+from atlas_drake_models import ATLAS_PACKAGE_DIR
+
+SIDES = ("left", "right")
+SIDE_PREFIX = {"left": "l", "right": "r"}
+
+
+@dataclass(frozen=True)
+class SoleGeometry:
+    """The rectangle of a sole's contact points, in the foot body frame F [m].
+
+    The contact points are the reference model's foot spheres (radius 0): x in
+    [x_min, x_max], y in [y_min, y_max] (the left foot's y range is mirrored for the
+    right foot), all on the plane z = z_sole.
+    """
+
+    x_min: float = -0.0876
+    x_max: float = 0.1728
+    y_outer: float = 0.066  # |y| of the outer edge (left: +y, right: -y)
+    y_inner: float = 0.0626  # |y| of the inner edge (left: -y, right: +y)
+    z_sole: float = -0.07645
+
+    @property
+    def length(self) -> float:
+        return self.x_max - self.x_min
+
+    @property
+    def width(self) -> float:
+        return self.y_outer + self.y_inner
+
+    def p_FSo(self, side: str) -> np.ndarray:
+        """Position of the sole centre So in the foot frame F."""
+        y = 0.5 * (self.y_outer - self.y_inner) * (1.0 if side == "left" else -1.0)
+        return np.array([0.5 * (self.x_min + self.x_max), y, self.z_sole])
+
+    def corners_S(self) -> np.ndarray:
+        """The 4 corners of the contact rectangle in the sole frame S, (4, 3).
+
+        Order: heel-right, toe-right, toe-left, heel-left (counter-clockwise seen
+        from above).
+        """
+        hx, hy = 0.5 * self.length, 0.5 * self.width
+        return np.array([[-hx, -hy, 0.0], [hx, -hy, 0.0], [hx, hy, 0.0], [-hx, hy, 0.0]])
+
+
+SOLE = SoleGeometry()
+
+#: Joint groups by name pattern: group -> predicate on the joint name.
+JOINT_GROUPS = {
+    "left_leg": lambda n: n.startswith("l_leg_"),
+    "right_leg": lambda n: n.startswith("r_leg_"),
+    "back": lambda n: n.startswith("back_"),
+    "left_arm": lambda n: n.startswith("l_arm_"),
+    "right_arm": lambda n: n.startswith("r_arm_"),
+    "neck": lambda n: n.startswith("neck_"),
+}
+#: The gain groups of ``ControllerConfig.gains`` in terms of JOINT_GROUPS.
+GAIN_GROUP_MEMBERS = {
+    "legs": ("left_leg", "right_leg"),
+    "back": ("back",),
+    "arms": ("left_arm", "right_arm"),
+    "neck": ("neck",),
+}
+#: The six joints of each leg, hip to ankle.
+LEG_JOINT_SUFFIXES = ("hpz", "hpx", "hpy", "kny", "aky", "akx")
+
+
+@dataclass
+class AtlasModel:
+    """Handles to Atlas in one plant; index arrays are filled by ``finalize``.
+
+    Index arrays map the actuator order (size 30) into the plant's vectors:
+    ``q_index[i]`` / ``v_index[i]`` is where joint ``joint_names[i]`` sits in the
+    plant's positions q (37) / velocities v (36).
+    """
+
+    instance: ModelInstanceIndex
+    pelvis_name: str = "pelvis"
+    foot_names: dict = field(default_factory=lambda: {"left": "l_foot", "right": "r_foot"})
+    sole_frame_names: dict = field(default_factory=lambda: {"left": "l_sole", "right": "r_sole"})
+    sole: SoleGeometry = SOLE
+    joint_names: tuple = ()
+    q_index: np.ndarray = None
+    v_index: np.ndarray = None
+    groups: dict = field(default_factory=dict)  # group name -> indices in actuator order
+    effort_limits: np.ndarray = None  # [N m], actuator order
+    position_lower: np.ndarray = None  # [rad]
+    position_upper: np.ndarray = None  # [rad]
+    velocity_limits: np.ndarray = None  # [rad/s]
+
+    def finalize(self, plant: MultibodyPlant) -> "AtlasModel":
+        """Reads the actuator order and limits from a finalized plant."""
+        names, qi, vi, effort, lo, hi, vel = [], [], [], [], [], [], []
+        for a in plant.GetJointActuatorIndices(self.instance):
+            act = plant.get_joint_actuator(a)
+            joint = act.joint()
+            names.append(joint.name())
+            qi.append(joint.position_start())
+            vi.append(joint.velocity_start())
+            effort.append(act.effort_limit())
+            lo.append(joint.position_lower_limits()[0])
+            hi.append(joint.position_upper_limits()[0])
+            vel.append(joint.velocity_upper_limits()[0])
+        self.joint_names = tuple(names)
+        self.q_index, self.v_index = np.array(qi), np.array(vi)
+        self.effort_limits = np.array(effort)
+        self.position_lower, self.position_upper = np.array(lo), np.array(hi)
+        self.velocity_limits = np.array(vel)
+        self.groups = {
+            g: np.array([i for i, n in enumerate(names) if pred(n)], dtype=int)
+            for g, pred in JOINT_GROUPS.items()
+        }
+        covered = np.concatenate(list(self.groups.values()))
+        if len(names) != 30 or sorted(covered) != list(range(len(names))):
+            raise ValueError(f"expected Atlas's 30 actuated joints in known groups, got {names}")
+        return self
+
+    def index(self, joint_name: str) -> int:
+        """Position of a joint in actuator order."""
+        return self.joint_names.index(joint_name)
+
+    def leg(self, side: str) -> np.ndarray:
+        """Actuator-order indices of a leg's joints, hip to ankle (LEG_JOINT_SUFFIXES)."""
+        p = SIDE_PREFIX[side]
+        return np.array([self.index(f"{p}_leg_{s}") for s in LEG_JOINT_SUFFIXES])
+
+    def gain_vector(self, gains: dict) -> tuple[np.ndarray, np.ndarray]:
+        """(kp, kd) per joint in actuator order from ``ControllerConfig.gains``."""
+        kp, kd = np.zeros(len(self.joint_names)), np.zeros(len(self.joint_names))
+        for group, members in GAIN_GROUP_MEMBERS.items():
+            for m in members:
+                kp[self.groups[m]] = gains[group].kp
+                kd[self.groups[m]] = gains[group].kd
+        return kp, kd
+
+    def sole_frame(self, plant: MultibodyPlant, side: str):
+        return plant.GetFrameByName(self.sole_frame_names[side], self.instance)
+
+    def pelvis(self, plant: MultibodyPlant):
+        return plant.GetBodyByName(self.pelvis_name, self.instance)
+
+    def foot(self, plant: MultibodyPlant, side: str):
+        return plant.GetBodyByName(self.foot_names[side], self.instance)
+
+
+def add_atlas(
+    plant: MultibodyPlant,
+    model_url: str,
+    static_friction: float = 1.0,
+    dynamic_friction: float = 1.0,
+    with_ground: bool = True,
+) -> AtlasModel:
+    """Adds Atlas (floating at the pelvis) and, optionally, the ground to ``plant``.
+
+    ``model_url`` is the project's ``package://atlas_drake_models/urdf/atlas.urdf`` or
+    any URDF with the same joint and link names (for example Drake's
+    ``package://drake_models/atlas/atlas_convex_hull.urdf`` when online). The ground
+    is the half-space z <= 0 with the given Coulomb friction. Adds the sole frames.
+    Must be called before ``plant.Finalize()``.
+    """
+    parser = Parser(plant)
+    parser.package_map().Add("atlas_drake_models", str(ATLAS_PACKAGE_DIR))
+    try:
+        (instance,) = parser.AddModelsFromUrl(model_url)
+    except Exception as e:
+        raise ValueError(f"cannot load Atlas from {model_url}: {' '.join(str(e).split())}") from None
+    model = AtlasModel(instance=instance)
+    for side in SIDES:
+        foot = plant.GetBodyByName(model.foot_names[side], instance)
+        plant.AddFrame(
+            FixedOffsetFrame(
+                model.sole_frame_names[side],
+                foot.body_frame(),
+                RigidTransform(SOLE.p_FSo(side)),
+                instance,
+            )
+        )
+    if with_ground:
+        add_ground(plant, static_friction, dynamic_friction)
+    return model
+
+
+def add_ground(plant: MultibodyPlant, static_friction: float, dynamic_friction: float) -> None:
+    """Registers the ground half-space z <= 0 (collision) and a thin slab (visual)."""
+    friction = CoulombFriction(static_friction, dynamic_friction)
+    world = plant.world_body()
+    plant.RegisterCollisionGeometry(world, RigidTransform(), HalfSpace(), "ground", friction)
+    plant.RegisterVisualGeometry(
+        world, RigidTransform([0, 0, -0.005]), Box(20, 20, 0.01), "ground", [0.55, 0.6, 0.55, 1.0]
+    )
+
+
+def sole_contact_points_F(side: str) -> np.ndarray:
+    """The 8 sole contact points of the reference model in the foot frame F, (8, 3)."""
+    xs = (SOLE.x_min, -0.0008, 0.086, SOLE.x_max)
+    ys = (SOLE.y_outer, -SOLE.y_inner) if side == "left" else (SOLE.y_inner, -SOLE.y_outer)
+    return np.array([[x, y, SOLE.z_sole] for x in xs for y in ys])
+
+
+
+def set_joint_positions(plant, context, model: AtlasModel, q_joints: np.ndarray) -> None:
+    """Writes actuator-order joint angles (30) into a plant context's positions."""
+    q = plant.GetPositions(context)
+    q[model.q_index] = q_joints
+    plant.SetPositions(context, q)
+
+
+def nominal_posture(plant: MultibodyPlant, model: AtlasModel, stand) -> np.ndarray:
+    """The standing configuration: plant positions q (size ``plant.num_positions()``).
+
+    Pelvis upright; hip yaw/roll and ankle roll zero; knees bent by
+    ``stand.knee_bend``; each ankle pitch cancels hip + knee pitch so the soles lie
+    flat on the ground (z = 0); arms down beside the torso. The hip pitch is found
+    (secant iteration) so that the CoM's ground projection is at the midpoint of the
+    two sole centres, which is put at the world origin.
+    """
+    context = plant.CreateDefaultContext()
+    qj = np.zeros(len(model.joint_names))
+    for name, value in (
+        ("l_arm_shx", -stand.arm_shoulder_roll),
+        ("r_arm_shx", stand.arm_shoulder_roll),
+        ("l_arm_elx", stand.arm_elbow_roll),
+        ("r_arm_elx", -stand.arm_elbow_roll),
+    ):
+        qj[model.index(name)] = value
+
+    def com_offset(hip_pitch: float) -> float:
+        for side in SIDES:
+            p = SIDE_PREFIX[side]
+            qj[model.index(f"{p}_leg_hpy")] = hip_pitch
+            qj[model.index(f"{p}_leg_kny")] = stand.knee_bend
+            qj[model.index(f"{p}_leg_aky")] = -(hip_pitch + stand.knee_bend)
+        set_joint_positions(plant, context, model, qj)
+        mid = _sole_midpoint(plant, context, model)
+        return plant.CalcCenterOfMassPositionInWorld(context, [model.instance])[0] - mid[0]
+
+    a, b = -0.2, -0.4
+    fa, fb = com_offset(a), com_offset(b)
+    for _ in range(30):
+        if abs(fb) < 1e-9:
+            break
+        a, b, fa = b, b - fb * (b - a) / (fb - fa), fb
+        fb = com_offset(b)
+    com_offset(b)
+    # Place the pelvis so the sole midpoint is at the world origin, soles on z = 0.
+    pelvis = model.pelvis(plant)
+    mid = _sole_midpoint(plant, context, model)
+    X_WP = plant.EvalBodyPoseInWorld(context, pelvis)
+    plant.SetFreeBodyPose(context, pelvis, RigidTransform(X_WP.translation() - mid))
+    return plant.GetPositions(context).copy()
+
+
+def _sole_midpoint(plant, context, model: AtlasModel) -> np.ndarray:
+    """Midpoint of the two sole centres in world, (3,)."""
+    p = [model.sole_frame(plant, s).CalcPoseInWorld(context).translation() for s in SIDES]
+    return 0.5 * (p[0] + p[1])
+
+
+def com_position(plant, context, model: AtlasModel) -> np.ndarray:
+    """p_WCm: Atlas's centre of mass in world [m], (3,)."""
+    return plant.CalcCenterOfMassPositionInWorld(context, [model.instance])
