@@ -78,9 +78,9 @@ FOOT_DIAGNOSTICS = (
 )
 #: Entries that follow the two foot blocks (left, then right).
 GLOBAL_DIAGNOSTICS = (
-    "residual",  # |G beta - tau_b|: base wrench the contacts cannot give [N, N m]
-    "feasible",  # 1 when both feet are feasible and residual <= feasibility_tolerance
-    "solver",  # 0 closed form, 1 NNLS (constraints active), -1 no stance foot
+    "residual",  # |G beta - tau_b|: base wrench the planned motion asks and no contact gives
+    "feasible",  # 1 when the wrench the output torques imply is feasible on every stance foot
+    "solver",  # 0 closed form, 1 NNLS, 2 NNLS + accelerations re-projected, -1 no stance
     "clamped_joints",  # number of joints whose torque hit the effort limit
 )
 DIAGNOSTIC_NAMES = tuple(
@@ -114,8 +114,9 @@ class ContactSolution:
         self.u_raw = np.zeros(num_joints)  # before clamping [N m]
         self.stance = ()  # stance sides, in SIDES order
         self.beta = np.zeros(0)  # edge-force weights, stance feet in order [N]
-        self.residual = 0.0  # |G beta - tau_b| [N, N m]
-        self.solver = -1  # 0 closed form, 1 NNLS, -1 no stance foot
+        self.residual = 0.0  # |G beta - tau_b| of the planned accelerations [N, N m]
+        self.fit_error = np.zeros(6)  # G beta - tau_b when the NNLS was used
+        self.solver = -1  # 0 closed form, 1 NNLS, 2 NNLS + re-projection, -1 no stance
 
     def wrenches(self, E: np.ndarray) -> dict:
         """F_S per side (6): implied contact wrench at So, in S; zero off stance."""
@@ -170,8 +171,13 @@ class ComputedTorqueController(LeafSystem):
         self._base = np.setdiff1d(np.arange(nv), self._vi)
         if len(self._base) != 6 or not np.array_equal(self._base, np.arange(6)):
             raise ValueError("expected the floating base's 6 velocities first in v")
-        kp, kd = model.gain_vector(config.gains)
-        self._gains = np.hstack([np.diag(kp), np.diag(kd)])  # a = [Kp Kd] [e; e']
+        # Per support mode, a = [Kp Kd] [e; e'] (the swing leg has its own gains).
+        swing = {SupportMode.DOUBLE: None, SupportMode.LEFT: "right", SupportMode.RIGHT: "left"}
+        self._gains_by_mode = {}
+        for mode, side in swing.items():
+            kp, kd = model.gain_vector(config.gains, side)
+            self._gains_by_mode[int(mode)] = np.hstack([np.diag(kp), np.diag(kd)])
+        self._gains_by_mode[-1] = self._gains_by_mode[int(SupportMode.DOUBLE)]
         self._limits = model.effort_limits * config.effort_limit_scale
         self._E = friction_pyramid_wrenches(config.friction_pyramid_mu)
         self._k = k = self._E.shape[1]
@@ -219,13 +225,14 @@ class ComputedTorqueController(LeafSystem):
         x = self._state_port.Eval(context)
         plant.SetPositionsAndVelocities(ctx, x)
         err = self._desired_port.Eval(context) - x[self._qv_in_x]  # [e; e'] actuator order
-        stance = STANCE_SIDES[int(self._mode_port.Eval(context)[0])]
+        mode = int(self._mode_port.Eval(context)[0])
+        stance, gains = STANCE_SIDES[mode], self._gains_by_mode[mode]
         J = [self._jacobian(self._sole_frames[s]) for s in stance]
 
         if self._pd_gravity:
             tau = -plant.CalcGravityGeneralizedForces(ctx)
         else:
-            a_star = self._gains @ err
+            a_star = gains @ err
             if self._accel_port.HasValue(context):
                 a_star += self._accel_port.Eval(context)
             vdot = self._consistent_acceleration(a_star, J, stance)
@@ -233,9 +240,11 @@ class ComputedTorqueController(LeafSystem):
             tau = plant.CalcInverseDynamics(ctx, vdot, self._forces)
 
         contact = self._distribute(tau[:6], J, stance, sol)  # joint rows of sum J^T F
+        if sol.solver == 1 and sol.residual > self._config.feasibility_tolerance:
+            tau = self._reproject(tau, J, sol)
         u = (tau[6:] - contact)[self._vj_from_actuator]
         if self._pd_gravity:
-            u += self._m_diag * (self._gains @ err)
+            u += self._m_diag * (gains @ err)
         sol.u_raw = u
         np.minimum(np.maximum(u, -self._limits), self._limits, out=sol.u)
 
@@ -277,6 +286,19 @@ class ComputedTorqueController(LeafSystem):
         vdot[:6] *= -1.0
         return vdot
 
+    def _reproject(self, tau, J, sol: ContactSolution) -> np.ndarray:
+        """tau_id for the accelerations closest to the planned ones that the feasible
+        contact wrench can give: ``dv = argmin |dv|`` with ``J_S dv = 0`` (soles stay
+        still) and ``M_b dv = G beta - tau_b`` (base rows met by the contacts); the
+        inverse dynamics is linear in v', so ``tau' = tau + M dv``."""
+        M = self._plant.CalcMassMatrix(self._context)
+        C = np.vstack([*J, M[:6]])
+        r = np.zeros(C.shape[0])
+        r[-6:] = sol.fit_error
+        dv = C.T @ dposv(C @ C.T, r)[1]
+        sol.solver = 2
+        return tau + M @ dv
+
     def _distribute(self, tau_b, J, stance, sol: ContactSolution) -> np.ndarray:
         """Contact wrenches that give the base rows tau_b (see the module docstring).
 
@@ -310,8 +332,8 @@ class ComputedTorqueController(LeafSystem):
         else:
             A = np.vstack([G, np.diag(1.0 / np.sqrt(r_inv))])
             beta = nnls(A, np.concatenate([tau_b, np.zeros(len(beta))]), maxiter=500)[0]
-            res = G @ beta - tau_b
-            sol.solver, sol.residual = 1, float(np.sqrt(res @ res))
+            sol.fit_error = G @ beta - tau_b
+            sol.solver, sol.residual = 1, float(np.sqrt(sol.fit_error @ sol.fit_error))
         sol.beta = beta
         if len(stance) == 2:
             F_l, F_r = self._E @ beta[:k], self._E @ beta[k:]
@@ -370,9 +392,10 @@ def diagnostics_vector(
         block[10] = float(in_stance)
         block[11] = float(ok or not in_stance)
         all_ok &= bool(block[11])
+    consistent = sol.residual <= tolerance or sol.solver == 2
     out[2 * _NF :] = (
         sol.residual,
-        float(all_ok and sol.residual <= tolerance),
+        float(all_ok and consistent),
         sol.solver,
         np.count_nonzero(np.abs(sol.u_raw) > limits),
     )

@@ -9,7 +9,7 @@ in actuator order) and ``support_mode`` (1), and optionally
 ``desired_acceleration`` (30). Input ports of the source named ``estimated_state``
 (plant state) or ``contact_results`` (the plant's ContactResults) are connected
 automatically. With ``targets=None`` the robot holds its nominal posture in double
-support.
+support. Every other (vector) output port of the source is logged under its name.
 """
 
 from collections.abc import Callable
@@ -25,6 +25,8 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Ve
 from atlas_drake.control import ComputedTorqueController, SupportMode
 from atlas_drake.robot import AtlasModel, add_atlas, nominal_posture
 from atlas_drake.scenario import Scenario
+
+_CONTROLLER_TARGET_PORTS = ("desired_state", "desired_acceleration", "support_mode")
 
 #: A callable that builds the target source once the plant exists.
 TargetFactory = Callable[[MultibodyPlant, AtlasModel, np.ndarray], System]
@@ -111,6 +113,11 @@ def build_station(
         "support_mode": LogVectorOutput(source.GetOutputPort("support_mode"), builder, period),
         "diagnostics": LogVectorOutput(controller.GetOutputPort("diagnostics"), builder, period),
     }
+    for i in range(source.num_output_ports()):
+        port = source.get_output_port(i)
+        extra = port.get_name()
+        if extra not in loggers and extra not in _CONTROLLER_TARGET_PORTS:
+            loggers[extra] = LogVectorOutput(port, builder, period)
     for name, sink in loggers.items():
         sink.set_name(f"log_{name}")
 

@@ -148,13 +148,19 @@ class AtlasModel:
         p = SIDE_PREFIX[side]
         return np.array([self.index(f"{p}_leg_{s}") for s in LEG_JOINT_SUFFIXES])
 
-    def gain_vector(self, gains: dict) -> tuple[np.ndarray, np.ndarray]:
-        """(kp, kd) per joint in actuator order from ``ControllerConfig.gains``."""
+    def gain_vector(self, gains: dict, swing_side: str | None = None):
+        """(kp, kd) per joint in actuator order from ``ControllerConfig.gains``.
+
+        The leg of ``swing_side`` (if any) gets the ``swing_leg`` gains.
+        """
         kp, kd = np.zeros(len(self.joint_names)), np.zeros(len(self.joint_names))
         for group, members in GAIN_GROUP_MEMBERS.items():
             for m in members:
                 kp[self.groups[m]] = gains[group].kp
                 kd[self.groups[m]] = gains[group].kd
+        if swing_side is not None:
+            kp[self.leg(swing_side)] = gains["swing_leg"].kp
+            kd[self.leg(swing_side)] = gains["swing_leg"].kd
         return kp, kd
 
     def sole_frame(self, plant: MultibodyPlant, side: str):
@@ -283,3 +289,22 @@ def _sole_midpoint(plant, context, model: AtlasModel) -> np.ndarray:
 def com_position(plant, context, model: AtlasModel) -> np.ndarray:
     """p_WCm: Atlas's centre of mass in world [m], (3,)."""
     return plant.CalcCenterOfMassPositionInWorld(context, [model.instance])
+
+
+def foot_normal_forces(plant: MultibodyPlant, contact_results, model: AtlasModel) -> dict:
+    """side -> total ground normal force on that foot [N], from the plant's ContactResults.
+
+    ``contact_force()`` of a point pair acts on body B; the reaction on body A is
+    its negative. Only pairs between a foot and the world count.
+    """
+    feet = {model.foot(plant, s).index(): s for s in SIDES}
+    world = plant.world_body().index()
+    out = {s: 0.0 for s in SIDES}
+    for i in range(contact_results.num_point_pair_contacts()):
+        info = contact_results.point_pair_contact_info(i)
+        a, b = info.bodyA_index(), info.bodyB_index()
+        if a in feet and b == world:
+            out[feet[a]] -= info.contact_force()[2]
+        elif b in feet and a == world:
+            out[feet[b]] += info.contact_force()[2]
+    return out

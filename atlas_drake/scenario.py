@@ -23,7 +23,7 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from atlas_drake_models import ATLAS_URL
 
 #: Names of the joint groups that carry their own gains (see ``robot.JOINT_GROUPS``).
-GAIN_GROUPS = ("legs", "back", "arms", "neck")
+GAIN_GROUPS = ("legs", "swing_leg", "back", "arms", "neck")
 
 CONTROLLER_MODES = ("computed_torque", "pd_gravity")
 
@@ -44,8 +44,10 @@ def _default_gains() -> dict[str, JointGains]:
     # Legs are soft on purpose: with the stance feet fixed, leg PD is a position
     # controller of the whole body over the feet, and stiff gains demand centre-of-
     # pressure shifts no sole can give (DESIGN.md, load transfer).
+    # The swing leg carries no weight and may track stiffly.
     return {
         "legs": JointGains(kp=10.0, kd=2.0 * math.sqrt(10.0)),
+        "swing_leg": JointGains(kp=100.0, kd=20.0),
         "back": JointGains(kp=100.0, kd=20.0),
         "arms": JointGains(kp=100.0, kd=20.0),
         "neck": JointGains(kp=100.0, kd=20.0),

@@ -1,0 +1,182 @@
+"""Whole-body inverse kinematics for target postures: Gauss-Newton on Drake's Jacobians.
+
+``PostureSolver`` finds plant positions q that put chosen frames where they must be
+(the stance soles where they *actually* are, a swing sole on its path), keep the
+pelvis upright and place the CoM's ground projection at a target, by moving only
+the free floating base and the leg joints (the thesis' joint sets; arms, back and
+neck keep their values). Each iteration takes the minimum-norm step of the stacked
+task Jacobians (in velocity coordinates, mapped to q through the quaternion), so
+the result is the posture closest to the start that meets the tasks.
+
+The one-step version, ``com_step``, is the constrained CoM Jacobian used by the
+``com_jacobian`` action map: the joint increment that moves the CoM by a given
+ground displacement with the stance soles fixed and the pelvis orientation kept.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from atlas_drake.robot import SIDES, AtlasModel, com_position
+
+
+class PostureError(RuntimeError):
+    """No posture meets the tasks within tolerance and joint limits."""
+
+
+@dataclass
+class PostureTasks:
+    """What a posture must satisfy (all in the world frame W).
+
+    ``soles``: side -> X_WS, the pose each listed sole must have.
+    ``p_WCm_xy``: the CoM's ground projection [m], or None to leave it free.
+    ``R_WP``: the pelvis orientation, or None for upright with the soles' mean yaw.
+    ``pelvis_z``: the pelvis origin's height [m], or None to leave it free.
+    ``upright``: False drops the pelvis orientation task altogether.
+    """
+
+    soles: dict
+    p_WCm_xy: np.ndarray | None = None
+    R_WP: RotationMatrix | None = None
+    pelvis_z: float | None = None
+    upright: bool = True
+
+
+class PostureSolver:
+    """Gauss-Newton IK over the floating base and the leg joints (see module doc)."""
+
+    def __init__(self, plant: MultibodyPlant, model: AtlasModel, max_iterations: int = 30):
+        self._plant = plant
+        self._model = model
+        self._context = plant.CreateDefaultContext()
+        self._world = plant.world_frame()
+        self._pelvis = model.pelvis(plant).body_frame()
+        self._soles = {s: model.sole_frame(plant, s) for s in SIDES}
+        self._legs = {s: model.leg(s) for s in SIDES}
+        self._max_iterations = max_iterations
+        self._base = True
+        self._columns = self._free_columns(SIDES, True)
+
+    def _free_columns(self, legs, base: bool) -> np.ndarray:
+        joints = [self._model.v_index[self._legs[s]] for s in legs]
+        return np.concatenate(([np.arange(6)] if base else []) + joints)
+
+    def solve(
+        self,
+        q_start: np.ndarray,
+        tasks: PostureTasks,
+        tolerance: float = 1e-7,
+        free_legs=SIDES,
+        free_base: bool = True,
+    ) -> np.ndarray:
+        """Plant positions meeting ``tasks``, starting from (and closest to) q_start.
+
+        Only the joints of ``free_legs`` and (if ``free_base``) the floating base
+        move; with the base fixed, the pelvis tasks are dropped.
+        """
+        plant, ctx = self._plant, self._context
+        self._columns = self._free_columns(free_legs, free_base)
+        self._base = free_base
+        q = np.array(q_start, dtype=float)
+        try:
+            for _ in range(self._max_iterations):
+                plant.SetPositions(ctx, q)
+                J, err = self._stack(tasks)
+                if np.max(np.abs(err)) < tolerance:
+                    break
+                q = self._step(q, J, err)
+            else:
+                plant.SetPositions(ctx, q)
+                _, err = self._stack(tasks)
+                if np.max(np.abs(err)) > 1e3 * tolerance:
+                    raise PostureError(f"posture tasks not met: max error {np.max(np.abs(err)):.2e}")
+        finally:
+            self._columns, self._base = self._free_columns(SIDES, True), True
+        for s in free_legs:
+            i = self._legs[s]
+            legs = q[self._model.q_index[i]]
+            if np.any(legs < self._model.position_lower[i] - 1e-9) or np.any(
+                legs > self._model.position_upper[i] + 1e-9
+            ):
+                raise PostureError(f"posture outside the {s} leg's joint limits")
+        return q
+
+    def com_step(self, q: np.ndarray, tasks: PostureTasks, dp_xy: np.ndarray) -> np.ndarray:
+        """One constrained-CoM-Jacobian step: q moved so the CoM shifts by dp_xy [m]."""
+        self._plant.SetPositions(self._context, q)
+        p = com_position(self._plant, self._context, self._model)
+        shifted = PostureTasks(
+            tasks.soles, p[:2] + np.asarray(dp_xy), tasks.R_WP, tasks.pelvis_z, tasks.upright
+        )
+        J, err = self._stack(shifted)
+        return self._step(np.array(q, dtype=float), J, err)
+
+    def _step(self, q, J, err) -> np.ndarray:
+        Js = J[:, self._columns]
+        dv_s = np.linalg.lstsq(Js, err, rcond=1e-9)[0]
+        dv = np.zeros(self._plant.num_velocities())
+        dv[self._columns] = dv_s
+        qdot = self._plant.MapVelocityToQDot(self._context, dv)
+        q = q + qdot
+        q[:4] /= np.linalg.norm(q[:4])  # the pelvis quaternion
+        return q
+
+    def _stack(self, tasks: PostureTasks) -> tuple[np.ndarray, np.ndarray]:
+        """Stacked task Jacobians (rows, nv) and errors (rows) at the current context."""
+        plant, ctx, W = self._plant, self._context, self._world
+        rows, errs = [], []
+        for side, X_WS_goal in tasks.soles.items():
+            frame = self._soles[side]
+            X_WS = frame.CalcPoseInWorld(ctx)
+            rows.append(
+                plant.CalcJacobianSpatialVelocity(
+                    ctx, JacobianWrtVariable.kV, frame, np.zeros(3), W, W
+                )
+            )
+            errs.append(_pose_error(X_WS, X_WS_goal))
+        if not self._base or not tasks.upright:
+            return np.vstack(rows), np.concatenate(errs)
+        R_WP_goal = tasks.R_WP if tasks.R_WP is not None else _upright(tasks.soles)
+        X_WP = self._pelvis.CalcPoseInWorld(ctx)
+        J_P = plant.CalcJacobianSpatialVelocity(
+            ctx, JacobianWrtVariable.kV, self._pelvis, np.zeros(3), W, W
+        )
+        rows.append(J_P[:3])
+        errs.append(_rotation_error(X_WP.rotation(), R_WP_goal))
+        if tasks.pelvis_z is not None:
+            rows.append(J_P[5:6])
+            errs.append([tasks.pelvis_z - X_WP.translation()[2]])
+        if tasks.p_WCm_xy is not None:
+            J_com = plant.CalcJacobianCenterOfMassTranslationalVelocity(
+                ctx, [self._model.instance], JacobianWrtVariable.kV, W, W
+            )
+            rows.append(J_com[:2])
+            errs.append(np.asarray(tasks.p_WCm_xy) - com_position(plant, ctx, self._model)[:2])
+        return np.vstack(rows), np.concatenate(errs)
+
+
+def _rotation_error(R: RotationMatrix, R_goal: RotationMatrix) -> np.ndarray:
+    """Rotation vector (in W) that turns R into R_goal."""
+    aa = (R_goal @ R.inverse()).ToAngleAxis()
+    return aa.axis() * aa.angle()
+
+
+def _pose_error(X: RigidTransform, X_goal: RigidTransform) -> np.ndarray:
+    """[rotation error; translation error] in W, matching a spatial velocity."""
+    return np.concatenate(
+        [_rotation_error(X.rotation(), X_goal.rotation()), X_goal.translation() - X.translation()]
+    )
+
+
+def _upright(soles: dict) -> RotationMatrix:
+    """Upright orientation with the mean yaw of the given soles."""
+    yaws = [RollPitchYaw(X.rotation()).yaw_angle() for X in soles.values()]
+    return RotationMatrix.MakeZRotation(float(np.arctan2(np.mean(np.sin(yaws)), np.mean(np.cos(yaws)))))
+
+
+def sole_poses(plant: MultibodyPlant, context, model: AtlasModel, sides=SIDES) -> dict:
+    """side -> X_WS of the sole frames in a plant context."""
+    return {s: model.sole_frame(plant, s).CalcPoseInWorld(context) for s in sides}
