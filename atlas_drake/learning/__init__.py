@@ -1,0 +1,76 @@
+"""The learning core, plain Python + numpy, no Drake (THESIS.md sections 5-7).
+
+- :mod:`.compass`: the 8 compass directions (x north, y west), the 66 states, the 8 actions;
+- :mod:`.agent`: :class:`ApproximateQAgent`, approximate Q-learning on the thesis' 5 features;
+- :mod:`.gridworld`: the scaled support-polygon world (gymnasium API) and the curriculum.
+"""
+
+from .agent import (
+    FEATURE_NAMES,
+    REWARD_GOAL,
+    REWARD_PENALTY,
+    REWARD_STEP,
+    AgentFileError,
+    AgentParameters,
+    ApproximateQAgent,
+    action_features,
+    exploration_value,
+    transition_reward,
+)
+from .compass import (
+    ACTION_DISPLACEMENTS,
+    DIRECTION_NAMES,
+    GOAL,
+    NUM_ACTIONS,
+    NUM_STATES,
+    PENALTY,
+    REVERSE_ACTION,
+    STATE_NAMES,
+    direction_index,
+    is_terminal,
+    state_from_vectors,
+    state_index,
+    state_name,
+)
+from .gridworld import (
+    CurriculumConfig,
+    CurriculumResult,
+    EpisodeResult,
+    SupportSquareEnv,
+    curriculum_pairs,
+    pretrain_curriculum,
+    run_episode,
+)
+
+__all__ = [
+    "ACTION_DISPLACEMENTS",
+    "DIRECTION_NAMES",
+    "FEATURE_NAMES",
+    "GOAL",
+    "NUM_ACTIONS",
+    "NUM_STATES",
+    "PENALTY",
+    "REVERSE_ACTION",
+    "REWARD_GOAL",
+    "REWARD_PENALTY",
+    "REWARD_STEP",
+    "STATE_NAMES",
+    "AgentFileError",
+    "AgentParameters",
+    "ApproximateQAgent",
+    "CurriculumConfig",
+    "CurriculumResult",
+    "EpisodeResult",
+    "SupportSquareEnv",
+    "action_features",
+    "curriculum_pairs",
+    "direction_index",
+    "exploration_value",
+    "is_terminal",
+    "pretrain_curriculum",
+    "run_episode",
+    "state_from_vectors",
+    "state_index",
+    "state_name",
+    "transition_reward",
+]
