@@ -17,7 +17,8 @@ robot that stands on its feet instead of being bolted to the world. Each tick:
    ``min |G beta - tau_b|^2 + sum_i r_i beta_i^2, beta >= 0`` with
    ``r_i = force_regularization / (share_foot + share_floor)``: this is how the 6
    free directions of double support (the internal force between the feet) are
-   resolved: the smallest edge forces, shifted toward the foot that carries the CoM
+   resolved: every stance foot gets at least ``min_normal_force``, and beyond that
+   the smallest edge forces, shifted toward the foot that carries the CoM
    (a foot's share is where the CoM's ground projection lies on the segment between
    the two sole centres), so a foot unloads smoothly before it lifts. The
    unconstrained minimiser (closed form, a 6x6 solve) is used when all its weights are
@@ -186,6 +187,10 @@ class ComputedTorqueController(LeafSystem):
         self._r_inv1 = np.full(k, (1.0 + config.share_floor) * self._inv_reg)
         self._r_inv2 = np.zeros(2 * k)  # double support, left columns first
         self._G2 = np.zeros((6, 2 * k))
+        # Edge weights that put min_normal_force on a foot: the edges' z components
+        # are 1 / sqrt(1 + mu^2) each.
+        f0 = config.min_normal_force * np.sqrt(1.0 + config.friction_pyramid_mu**2) / k
+        self._beta0 = np.full(2 * k, f0)
         self._eye6 = np.eye(6)
         self._mu = config.friction_pyramid_mu
         self._pd_gravity = config.mode == "pd_gravity"
@@ -320,20 +325,25 @@ class ComputedTorqueController(LeafSystem):
             r_inv[k:] = (1.0 - share + self._share_floor) * self._inv_reg
         else:
             G, r_inv = J[0][:, :6].T @ self._E, self._r_inv1
+        # beta = beta0 + beta', beta' >= 0: beta0 gives each stance foot the minimum
+        # normal force, so a foot that stands is always pressed onto the ground.
+        beta0 = self._beta0[: G.shape[1]]
+        tau_fit = tau_b - G @ beta0
         GR = G * r_inv
         K = GR @ G.T
         K += self._eye6
-        y = dposv(K, tau_b)[1]
+        y = dposv(K, tau_fit)[1]
         beta = GR.T @ y
         if beta.min() >= 0.0:
             # The unconstrained minimiser is feasible, so it is the solution; its
-            # fit residual G beta - tau_b equals -y.
+            # fit residual G beta' - tau_fit equals -y.
             sol.solver, sol.residual = 0, float(np.sqrt(y @ y))
         else:
             A = np.vstack([G, np.diag(1.0 / np.sqrt(r_inv))])
-            beta = nnls(A, np.concatenate([tau_b, np.zeros(len(beta))]), maxiter=500)[0]
-            sol.fit_error = G @ beta - tau_b
+            beta = nnls(A, np.concatenate([tau_fit, np.zeros(len(beta))]), maxiter=500)[0]
+            sol.fit_error = G @ beta - tau_fit
             sol.solver, sol.residual = 1, float(np.sqrt(sol.fit_error @ sol.fit_error))
+        beta += beta0
         sol.beta = beta
         if len(stance) == 2:
             F_l, F_r = self._E @ beta[:k], self._E @ beta[k:]

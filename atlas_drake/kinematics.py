@@ -20,6 +20,7 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from atlas_drake.motion import JointPath, swing_path
 from atlas_drake.robot import SIDES, AtlasModel, com_position
 
 
@@ -180,3 +181,60 @@ def _upright(soles: dict) -> RotationMatrix:
 def sole_poses(plant: MultibodyPlant, context, model: AtlasModel, sides=SIDES) -> dict:
     """side -> X_WS of the sole frames in a plant context."""
     return {s: model.sole_frame(plant, s).CalcPoseInWorld(context) for s in sides}
+
+
+@dataclass
+class SwingPlan:
+    """How the swing sole travels: ``motion.swing_path`` then a touch-down probe."""
+
+    lift_height: float  # clearance above the higher end point [m]
+    duration: float  # lift + forward + lower [s]
+    landing_depth: float  # the path ends this far below the floor [m]
+    probe_depth: float  # then keeps descending this much further [m]
+    probe_duration: float  # over this time, until touch-down is confirmed [s]
+    samples: int = 61  # IK samples along the path
+
+
+def swing_joint_path(
+    solver: PostureSolver,
+    model: AtlasModel,
+    q_body: np.ndarray,
+    X_WS_stance: RigidTransform,
+    stance: str,
+    p_W_land: np.ndarray,
+    plan: SwingPlan,
+    t0: float,
+) -> JointPath:
+    """Joint path that moves the swing leg alone along the swing path, then probes down.
+
+    The body (stance leg, pelvis, torso, arms) keeps its targets ``q_body`` (plant
+    positions), with the base placed so the stance sole is at ``X_WS_stance``: moving
+    the stance leg during the swing would accelerate the whole body over the stance
+    foot and ask for centre-of-pressure shifts the sole cannot give. ``p_W_land`` is
+    the landing point (x, y) of the swing sole centre; its z is replaced by
+    ``-landing_depth``. After the path, the sole keeps descending by ``probe_depth``
+    over ``probe_duration`` so that touch-down is found by contact force even where
+    the floor is lower than expected.
+    """
+    swing = "left" if stance == "right" else "right"
+    plant, ctx = solver._plant, solver._context
+    q = solver.solve(q_body, PostureTasks({stance: X_WS_stance}, upright=False), free_legs=())
+    plant.SetPositions(ctx, q)
+    X_start = model.sole_frame(plant, swing).CalcPoseInWorld(ctx)
+    p_start = X_start.translation()
+    p_end = np.array([p_W_land[0], p_W_land[1], -plan.landing_depth])
+    points = [swing_path(p_start, p_end, plan.lift_height, s)
+              for s in np.linspace(0.0, 1.0, plan.samples)]
+    times = list(t0 + plan.duration * np.linspace(0.0, 1.0, plan.samples))
+    probe = max(2, int(plan.samples * plan.probe_duration / plan.duration))
+    for s in np.linspace(0.0, 1.0, probe)[1:]:
+        points.append(p_end - np.array([0.0, 0.0, plan.probe_depth * s]))
+        times.append(t0 + plan.duration + plan.probe_duration * s)
+    samples = []
+    for p in points:
+        q = solver.solve(
+            q, PostureTasks({swing: RigidTransform(X_start.rotation(), p)}),
+            free_legs=(swing,), free_base=False,
+        )
+        samples.append(q[model.q_index])
+    return JointPath(np.array(times), np.array(samples))

@@ -102,3 +102,21 @@ def swing_path(
         return np.array([xy[0], xy[1], top])
     h = smoothstep5(3.0 * s - 2.0)[0]
     return np.array([p_end[0], p_end[1], top + h * (p_end[2] - top)])
+
+
+class Sinusoid:
+    """q0 + amplitude * sin(2 pi f t): a scripted move about a posture (30 joints)."""
+
+    def __init__(self, q0: np.ndarray, amplitude: np.ndarray, frequency: float):
+        self.q0, self.amplitude = np.array(q0, dtype=float), np.array(amplitude, dtype=float)
+        self.omega = 2.0 * np.pi * frequency
+        self.end_time = np.inf
+
+    def eval(self, t: float):
+        s, c = np.sin(self.omega * t), np.cos(self.omega * t)
+        w = self.omega
+        return self.q0 + self.amplitude * s, self.amplitude * w * c, -self.amplitude * w * w * s
+
+    @property
+    def q_end(self) -> np.ndarray:
+        return self.q0

@@ -62,7 +62,8 @@ class ControllerConfig:
     gains: dict[str, JointGains] = field(default_factory=_default_gains)  # per joint group
     friction_pyramid_mu: float = 0.7  # friction coefficient the force distribution assumes [-]
     share_floor: float = 0.02  # regularisation floor of a foot's load share [-]
-    force_regularization: float = 1e-4  # weight of the edge forces' norm in the fit [-]
+    min_normal_force: float = 10.0  # least normal force of each stance foot [N]
+    force_regularization: float = 1e-7  # weight of the edge forces' norm in the fit [-]
     feasibility_tolerance: float = 1.0  # max residual of the contact-wrench fit [N or N m]
     effort_limit_scale: float = 1.0  # fraction of the URDF effort limits used as clamps [-]
 
@@ -87,8 +88,9 @@ class LoadTransferConfig:
     step_forward: float = 0.10  # forward displacement of the swing foot [m]
     swing_duration: float = 2.0  # lift, forward and lower together [s]
     landing_depth: float = 0.001  # the landing target lies this far below the floor [m]
-    touchdown_force: float = 30.0  # normal force that confirms touch-down [N]
-    touchdown_timeout: float = 1.0  # longest wait for touch-down after the path ends [s]
+    touchdown_force: float = 5.0  # normal force that confirms touch-down [N]
+    probe_depth: float = 0.01  # after the path, the sole target descends this much more [m]
+    touchdown_timeout: float = 1.5  # duration of that probe; no touch-down by then fails [s]
 
 
 @dataclass
@@ -131,6 +133,7 @@ class Scenario:
             _check(g.kp >= 0 and g.kd >= 0, f"controller.gains.{name} must be >= 0")
         _check(c.friction_pyramid_mu > 0, "controller.friction_pyramid_mu must be > 0")
         _check(c.share_floor > 0, "controller.share_floor must be > 0")
+        _check(c.min_normal_force >= 0, "controller.min_normal_force must be >= 0")
         _check(c.force_regularization > 0, "controller.force_regularization must be > 0")
         _check(0 < c.effort_limit_scale <= 1, "controller.effort_limit_scale must be in (0, 1]")
         _check(0 <= self.stand.knee_bend < 2.3, "stand.knee_bend must be in [0, 2.3) rad")

@@ -3,8 +3,8 @@
 From the nominal stance: shift the CoM over the centre of the stance sole (target
 posture by ``PostureSolver`` with both soles where they are), let the force
 distribution unload the other foot, switch to single support, move the swing sole
-on the computed path (lift, forward, lower to ``landing_depth`` below the floor),
-wait for touch-down *confirmed by contact force*, switch back to double support
+on the computed path (lift, forward, lower to ``landing_depth`` below the floor, then probe further
+down), wait for touch-down *confirmed by contact force*, switch back to double support
 with the targets re-anchored to the measured landed posture, and shift the CoM back
 to the middle of the two sole centres. Then stand.
 
@@ -21,8 +21,14 @@ from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from atlas_drake.control import SupportMode
-from atlas_drake.kinematics import PostureSolver, PostureTasks, sole_poses
-from atlas_drake.motion import Hold, JointPath, PostureShift, swing_path
+from atlas_drake.kinematics import (
+    PostureSolver,
+    PostureTasks,
+    SwingPlan,
+    sole_poses,
+    swing_joint_path,
+)
+from atlas_drake.motion import Hold, JointPath, PostureShift
 from atlas_drake.robot import AtlasModel, foot_normal_forces
 from atlas_drake.scenario import LoadTransferConfig
 
@@ -70,6 +76,13 @@ class ScriptedStep(LeafSystem):
         self._plant, self._model, self._config = plant, model, config
         self._context = plant.CreateDefaultContext()
         self._solver = PostureSolver(plant, model)
+        self._swing_plan = SwingPlan(
+            config.lift_height,
+            config.swing_duration,
+            config.landing_depth,
+            config.probe_depth,
+            config.touchdown_timeout,
+        )
         self._stance = config.stance_foot
         self._swing = "left" if self._stance == "right" else "right"
         self._single = SupportMode.RIGHT if self._stance == "right" else SupportMode.LEFT
@@ -128,7 +141,7 @@ class ScriptedStep(LeafSystem):
                 motion = self._swing_motion(q_meas, plan.motion.q_end, t)
                 new = _StepState(motion, StepPhase.SWING, self._single)
         elif plan.phase == StepPhase.SWING:
-            if t >= plan.motion.end_time:
+            if t >= plan.phase_start + cfg.swing_duration:
                 new = _StepState(plan.motion, StepPhase.WAIT_TOUCHDOWN, self._single)
         lowering = plan.phase == StepPhase.WAIT_TOUCHDOWN or (
             plan.phase == StepPhase.SWING and t > plan.phase_start + 0.5 * cfg.swing_duration
@@ -141,7 +154,7 @@ class ScriptedStep(LeafSystem):
             new.touchdown_time = t
         elif (
             plan.phase == StepPhase.WAIT_TOUCHDOWN
-            and t > plan.motion.end_time + cfg.touchdown_timeout
+            and t > plan.motion.end_time
         ):
             new = _StepState(Hold(q_meas[qi]), StepPhase.FAILED, SupportMode.DOUBLE)
         elif plan.phase == StepPhase.SHIFT_BACK and t >= plan.motion.end_time:
@@ -161,33 +174,12 @@ class ScriptedStep(LeafSystem):
         return self._solver.solve(q_meas, PostureTasks(soles, target))
 
     def _swing_motion(self, q_meas: np.ndarray, q_body: np.ndarray, t0: float) -> JointPath:
-        """Joint path of the swing leg alone moving its sole on ``swing_path``.
-
-        The body (stance leg, pelvis, torso, arms) keeps its targets q_body, so the
-        stance leg asks for no motion: moving it would accelerate the whole body over
-        the stance foot and demand CoP shifts the sole cannot give. The pelvis pose
-        is where q_body puts it over the measured stance sole.
-        """
-        cfg, model, plant, ctx = self._config, self._model, self._plant, self._context
-        soles = sole_poses(plant, ctx, model)
+        """The swing leg's joint path (``kinematics.swing_joint_path``), body held."""
+        cfg, model = self._config, self._model
+        soles = sole_poses(self._plant, self._context, model)
         q = q_meas.copy()
         q[model.q_index] = q_body
-        # Put the base where the stance leg's targets place it over the stance sole.
-        q = self._solver.solve(
-            q, PostureTasks({self._stance: soles[self._stance]}, upright=False), free_legs=()
+        land = soles[self._swing].translation() + np.array([cfg.step_forward, 0.0, 0.0])
+        return swing_joint_path(
+            self._solver, model, q, soles[self._stance], self._stance, land, self._swing_plan, t0
         )
-        plant.SetPositions(ctx, q)
-        X_start = model.sole_frame(plant, self._swing).CalcPoseInWorld(ctx)
-        p_start = X_start.translation()
-        p_end = p_start + np.array([cfg.step_forward, 0.0, 0.0])
-        p_end[2] = -cfg.landing_depth
-        n = 61
-        samples = []
-        for s in np.linspace(0.0, 1.0, n):
-            X = type(X_start)(X_start.rotation(), swing_path(p_start, p_end, cfg.lift_height, s))
-            q = self._solver.solve(
-                q, PostureTasks({self._swing: X}), free_legs=(self._swing,), free_base=False
-            )
-            samples.append(q[model.q_index])
-        times = t0 + cfg.swing_duration * np.linspace(0.0, 1.0, n)
-        return JointPath(times, np.array(samples))

@@ -1,0 +1,43 @@
+"""Closed-loop simulations of the controller: stand, track a scripted move, one step."""
+
+import pytest
+
+from atlas_drake import exams
+from atlas_drake.scenario import Scenario
+
+
+@pytest.fixture(scope="module")
+def tracking():
+    return {m: exams.run_tracking(Scenario(), m) for m in ("computed_torque", "pd_gravity")}
+
+
+def test_stand_10_s():
+    r = exams.run_stand(Scenario(), duration=10.0)
+    print("stand:", r)
+    assert not r["fell"] and r["sim_time_s"] == pytest.approx(10.0)
+    assert r["pelvis_height_drift_m"] < 5e-3
+    assert r["max_joint_error_deg"] < 0.5
+    assert r["foot_slip_m"] < 1e-3
+    assert r["feasible_fraction"] == 1.0
+
+
+def test_computed_torque_tracks_better_than_pd_gravity(tracking):
+    ct, pd = tracking["computed_torque"], tracking["pd_gravity"]
+    print("tracking RMS [deg]: computed_torque", ct["rms_joint_error_deg"],
+          "pd_gravity", pd["rms_joint_error_deg"])
+    assert not ct["fell"] and not pd["fell"]
+    assert ct["rms_joint_error_deg"] < pd["rms_joint_error_deg"]
+
+
+def test_load_transfer_one_scripted_step():
+    r = exams.run_load_transfer(Scenario())
+    print("load transfer:", r)
+    assert not r["fell"]
+    assert r["final_phase"] == "STAND"
+    assert r["touchdown_time_s"] == r["touchdown_time_s"]  # touch-down confirmed (not NaN)
+    assert r["infeasible_ticks"] == 0  # implied contact forces feasible at every tick
+    assert r["max_joint_error_deg"] < 2.0
+    assert r["step_length_m"] == pytest.approx(Scenario().load_transfer.step_forward, abs=0.01)
+    for side, foot in r["feet"].items():
+        assert foot["min_normal_force_n"] > 0.0, side
+        assert foot["min_cop_margin_m"] >= -1e-9, side

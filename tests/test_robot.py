@@ -1,0 +1,73 @@
+"""robot.py: joint groups, limits, the nominal posture and the soles."""
+
+import numpy as np
+
+from atlas_drake import robot
+
+
+def test_groups_cover_all_joints_once(atlas):
+    m = atlas.model
+    all_idx = np.sort(np.concatenate(list(m.groups.values())))
+    assert np.array_equal(all_idx, np.arange(30))
+    assert len(m.groups["left_leg"]) == 6 and len(m.groups["back"]) == 3
+    assert [m.joint_names[i] for i in m.leg("right")] == [
+        f"r_leg_{s}" for s in robot.LEG_JOINT_SUFFIXES
+    ]
+
+
+def test_mass_and_limits(atlas):
+    plant = atlas.plant
+    ctx = plant.CreateDefaultContext()
+    assert abs(plant.CalcTotalMass(ctx) - 175.117964) < 1e-6
+    m = atlas.model
+    assert np.all(m.effort_limits > 0)
+    assert np.all(m.position_lower < m.position_upper)
+
+
+def test_nominal_posture_soles_on_ground_and_com_inside(atlas):
+    plant, m = atlas.plant, atlas.model
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositions(ctx, atlas.q_nominal)
+    corners = []
+    for side in robot.SIDES:
+        foot = m.foot(plant, side)
+        X_WF = plant.EvalBodyPoseInWorld(ctx, foot)
+        for p_F in robot.sole_contact_points_F(side):
+            p_W = X_WF @ p_F
+            assert abs(p_W[2]) < 1e-3  # every contact point on the ground (< 1 mm)
+            corners.append(p_W[:2])
+        assert abs(X_WF.rotation().matrix()[2, 2] - 1.0) < 1e-9  # flat
+    com = robot.com_position(plant, ctx, m)
+    corners = np.array(corners)
+    assert corners[:, 0].min() < com[0] < corners[:, 0].max()
+    left = m.sole_frame(plant, "left").CalcPoseInWorld(ctx).translation()
+    right = m.sole_frame(plant, "right").CalcPoseInWorld(ctx).translation()
+    assert right[1] < com[1] < left[1]
+    assert abs(com[0] - 0.5 * (left[0] + right[0])) < 1e-6  # over the feet's centre
+    assert abs(com[1] - 0.5 * (left[1] + right[1])) < 5e-3
+    q = atlas.q_nominal[m.q_index]
+    assert q[m.index("l_leg_kny")] == atlas.scenario.stand.knee_bend
+
+
+def test_sole_geometry_matches_model_contact_points(atlas):
+    inspector = atlas.scene_graph.model_inspector()
+    plant, m = atlas.plant, atlas.model
+    for side in robot.SIDES:
+        foot = m.foot(plant, side)
+        found = []
+        for gid in plant.GetCollisionGeometriesForBody(foot):
+            name = inspector.GetName(gid).split("::")[-1]
+            if name.startswith(f"{robot.SIDE_PREFIX[side]}_foot_sole_"):
+                found.append(inspector.GetPoseInFrame(gid).translation())
+        expected = robot.sole_contact_points_F(side)
+        assert len(found) == len(expected) == 8
+        for p in expected:
+            assert min(np.linalg.norm(np.array(found) - p, axis=1)) < 1e-9
+
+
+def test_bad_model_url_is_clear():
+    import pytest
+    from pydrake.multibody.plant import MultibodyPlant
+
+    with pytest.raises(ValueError, match="cannot load Atlas"):
+        robot.add_atlas(MultibodyPlant(1e-3), "package://atlas_drake_models/urdf/nope.urdf")
