@@ -36,6 +36,7 @@ the centre of the sole's contact rectangle. Spatial vectors are Drake's
 ``[rotational; translational]``.
 """
 
+import math
 from enum import IntEnum
 
 import numpy as np
@@ -43,6 +44,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from scipy.linalg.blas import dgemm, dgemv, dsyrk
 from scipy.linalg.lapack import dgesv, dposv
 from scipy.optimize import nnls
 
@@ -162,45 +164,77 @@ class ComputedTorqueController(LeafSystem):
         self._forces = MultibodyForces(plant)
         self._world = plant.world_frame()
         self._sole_frames = {s: model.sole_frame(plant, s) for s in SIDES}
+        # The stance sole frames of each support mode, in SIDES order.
+        self._stance_frames = {
+            int(mode): tuple(self._sole_frames[s] for s in sides)
+            for mode, sides in STANCE_SIDES.items()
+        }
         self._qi, self._vi = model.q_index, model.v_index
         nv = plant.num_velocities()
-        self._n, self._nq = len(model.joint_names), plant.num_positions()
+        self._n, self._nq = n, _ = len(model.joint_names), plant.num_positions()
         self._qv_in_x = np.concatenate([self._qi, self._nq + self._vi])
         self._vj_from_actuator = self._vi - 6  # actuator order -> joint rows of v
         self._instances = [model.instance]
         self._vdot = np.zeros(nv)
+        self._vdot_base, self._vdot_joints = self._vdot[:6], self._vdot[6:]  # views
         self._base = np.setdiff1d(np.arange(nv), self._vi)
         if len(self._base) != 6 or not np.array_equal(self._base, np.arange(6)):
             raise ValueError("expected the floating base's 6 velocities first in v")
-        # Per support mode, a = [Kp Kd] [e; e'] (the swing leg has its own gains).
+        # P (nv - 6, n): actuator order -> v's joint order, P a = a[argsort(vj_from_actuator)].
+        P = np.zeros((nv - 6, n), order="F")
+        P[self._vj_from_actuator, np.arange(n)] = 1.0
+        self._P = P
+        # Per support mode, a = [Kp Kd] [e; e'] (the swing leg has its own gains), and
+        # P [Kp Kd], which gives a directly in v's joint order (F-ordered for BLAS).
         swing = {SupportMode.DOUBLE: None, SupportMode.LEFT: "right", SupportMode.RIGHT: "left"}
         self._gains_by_mode = {}
         for mode, side in swing.items():
             kp, kd = model.gain_vector(config.gains, side)
             self._gains_by_mode[int(mode)] = np.hstack([np.diag(kp), np.diag(kd)])
         self._gains_by_mode[-1] = self._gains_by_mode[int(SupportMode.DOUBLE)]
+        self._gains_v_by_mode = {
+            mode: np.asfortranarray(P @ g) for mode, g in self._gains_by_mode.items()
+        }
         self._limits = model.effort_limits * config.effort_limit_scale
+        self._neg_limits = -self._limits
         self._E = friction_pyramid_wrenches(config.friction_pyramid_mu)
         self._k = k = self._E.shape[1]
+        E = np.asfortranarray(self._E)
+        self._E_F = E
+        # Double support: E2 = diag(E, E), so that E2^T [J_l; J_r] = [E^T J_l; E^T J_r]
+        # (2 k, nv) is the generalized force of unit edge forces, transposed (its first
+        # 6 columns are G^T: the base wrench of the edge forces). Written into a buffer
+        # with fixed views (F-ordered: column blocks are contiguous for BLAS).
+        self._E2 = np.zeros((12, 2 * k), order="F")
+        self._E2[:6, :k], self._E2[6:, k:] = E, E
+        self._J2 = np.zeros((12, nv), order="F")  # [J_l; J_r]
+        self._JET2 = np.zeros((2 * k, nv), order="F")
+        self._GT2, self._JEjT2 = self._JET2[:, :6], self._JET2[:, 6:]
+        self._GRT2 = np.zeros((2 * k, 6), order="F")  # R G^T
+        # The same (2 k, 6) arrays as (k, foot, 6) views, to scale each foot's rows by
+        # its weight r_foot in one broadcast multiplication by _w2 (1, 2, 1).
+        self._G3 = self._GT2.reshape((k, 2, 6), order="F")
+        self._GR3 = self._GRT2.reshape((k, 2, 6), order="F")
+        self._w2 = np.zeros((1, 2, 1))
+        self._zero_JEjT = np.zeros((2 * k, nv - 6), order="F")  # no stance foot
         self._share_floor = config.share_floor
         self._inv_reg = 1.0 / config.force_regularization
         self._r_inv1 = np.full(k, (1.0 + config.share_floor) * self._inv_reg)
-        self._r_inv2 = np.zeros(2 * k)  # double support, left columns first
-        self._G2 = np.zeros((6, 2 * k))
+        self._r_inv1_col = self._r_inv1[:, None]
         # Edge weights that put min_normal_force on a foot: the edges' z components
         # are 1 / sqrt(1 + mu^2) each.
         f0 = config.min_normal_force * np.sqrt(1.0 + config.friction_pyramid_mu**2) / k
         self._beta0 = np.full(2 * k, f0)
+        self._beta0_1 = self._beta0[:k]
         self._eye6 = np.eye(6)
         self._mu = config.friction_pyramid_mu
+        self._tolerance = config.feasibility_tolerance
         self._pd_gravity = config.mode == "pd_gravity"
         # Diagonal of M at the nominal posture, for the pd_gravity baseline.
         plant.SetPositions(self._context, q_nominal)
         self._m_diag = np.diag(plant.CalcMassMatrix(self._context))[self._vi].copy()
-        self._zero_vj = np.zeros(nv - 6)
 
         nx = plant.num_positions() + plant.num_velocities()
-        n = len(model.joint_names)
         self._state_port = self.DeclareVectorInputPort(name="estimated_state", size=nx)
         self._desired_port = self.DeclareVectorInputPort(name="desired_state", size=2 * n)
         self._accel_port = self.DeclareVectorInputPort(name="desired_acceleration", size=n)
@@ -224,34 +258,48 @@ class ComputedTorqueController(LeafSystem):
         )
 
     # ------------------------------------------------------------------ solve
+    # One tick costs mostly per-call overhead, not flops (6- to 36-element operands), so
+    # the hot path keeps the number of calls low: BLAS/LAPACK through scipy's wrappers
+    # with positional arguments (see _BLAS_SIGNATURES), fused y = alpha A x + beta y
+    # updates, preallocated buffers with fixed views, and no wrappers around Drake calls.
     def _calc_solution(self, context, value) -> None:
         sol = value.get_mutable_value()
-        plant, ctx, n = self._plant, self._context, self._n
+        plant, ctx = self._plant, self._context
         x = self._state_port.Eval(context)
         plant.SetPositionsAndVelocities(ctx, x)
         err = self._desired_port.Eval(context) - x[self._qv_in_x]  # [e; e'] actuator order
         mode = int(self._mode_port.Eval(context)[0])
-        stance, gains = STANCE_SIDES[mode], self._gains_by_mode[mode]
-        J = [self._jacobian(self._sole_frames[s]) for s in stance]
+        stance, frames = STANCE_SIDES[mode], self._stance_frames[mode]
+        # Js: J_V_WS_S (6, nv) of each stance sole; J: the same stacked (6 per foot, nv).
+        jacobian, world = plant.CalcJacobianSpatialVelocity, self._world
+        Js = tuple(jacobian(ctx, _kV, f, _ZERO3, world, f) for f in frames)
+        if len(Js) == 2:
+            J = self._J2
+            J[:6], J[6:] = Js
+        else:
+            J = Js[0] if Js else None
 
         if self._pd_gravity:
             tau = -plant.CalcGravityGeneralizedForces(ctx)
         else:
-            a_star = gains @ err
+            # a* = P [Kp Kd] [e; e'] (+ P q''_d) straight into the joint rows of v'.
+            vj = self._vdot_joints
+            dgemv(1.0, self._gains_v_by_mode[mode], err, 0.0, vj, 0, 1, 0, 1, 0, 1)
             if self._accel_port.HasValue(context):
-                a_star += self._accel_port.Eval(context)
-            vdot = self._consistent_acceleration(a_star, J, stance)
+                dgemv(1.0, self._P, self._accel_port.Eval(context), 1.0, vj, 0, 1, 0, 1, 0, 1)
+            vdot = self._consistent_acceleration(Js, frames)
             plant.CalcForceElementsContribution(ctx, self._forces)
             tau = plant.CalcInverseDynamics(ctx, vdot, self._forces)
 
-        contact = self._distribute(tau[:6], J, stance, sol)  # joint rows of sum J^T F
-        if sol.solver == 1 and sol.residual > self._config.feasibility_tolerance:
+        JEjT = self._distribute(tau[:6], J, stance, sol)  # joint columns of beta's J^T E
+        if sol.solver == 1 and sol.residual > self._tolerance:
             tau = self._reproject(tau, J, sol)
-        u = (tau[6:] - contact)[self._vj_from_actuator]
+        # u = tau_j - sum_feet J_S,j^T F_S (tau is ours to overwrite), in actuator order.
+        u = dgemv(-1.0, JEjT, sol.beta, 1.0, tau[6:], 0, 1, 0, 1, 1, 1)[self._vj_from_actuator]
         if self._pd_gravity:
-            u += self._m_diag * (gains @ err)
+            u += self._m_diag * (self._gains_by_mode[mode] @ err)
         sol.u_raw = u
-        np.minimum(np.maximum(u, -self._limits), self._limits, out=sol.u)
+        np.minimum(np.maximum(u, self._neg_limits), self._limits, out=sol.u)
 
     def _jacobian(self, frame, frame_A=None) -> np.ndarray:
         """J_V_AS_S (6, nv): spatial velocity Jacobian of So in frame_A (default W), in S."""
@@ -265,30 +313,38 @@ class ComputedTorqueController(LeafSystem):
             self._context, _kV, frame, _ZERO3, frame_A or self._world, frame
         ).get_coeffs()
 
-    def _consistent_acceleration(self, a_star, J, stance) -> np.ndarray:
-        """v' (nv): joints as close to a_star as the stance constraints allow.
+    def _consistent_acceleration(self, Js, frames) -> np.ndarray:
+        """v' (nv): joints as close to a* (already in the joint rows of ``_vdot``) as the
+        stance constraints allow; Js: the stance soles' Jacobians, frames: their frames.
 
         Double support: the left sole must not accelerate relative to the right
         sole, ``J_rel v' + J'_rel v = 0``; J_rel has no base columns, so this is a
         constraint ``A v'_j = b`` on the joints alone, met by the least-squares
         (minimum-norm) correction of a_star. Then the base acceleration keeps the
         (last) stance sole still in the world: a 6x6 solve.
+
+        (The Drake calls are made directly, not through ``_jacobian``/``_bias``: the
+        wrappers' Python overhead was a tenth of the tick.)
         """
         vdot = self._vdot
-        vj = vdot[6:]
-        vj[self._vj_from_actuator] = a_star
-        if not stance:
-            vdot[:6] = 0.0
+        if not frames:
+            self._vdot_base[:] = 0.0
             return vdot
-        if len(stance) == 2:
-            left, right = self._sole_frames["left"], self._sole_frames["right"]
-            A = self._jacobian(left, right)[:, 6:]
-            r = self._bias(left, right) + A @ vj
-            vj -= A.T @ dposv(A @ A.T, r)[1]
-        J1 = J[-1]
-        rhs = self._bias(self._sole_frames[stance[-1]]) + J1[:, 6:] @ vj
-        vdot[:6] = dgesv(J1[:, :6], rhs)[2]
-        vdot[:6] *= -1.0
+        plant, ctx = self._plant, self._context
+        bias = plant.CalcBiasSpatialAcceleration
+        vj = self._vdot_joints  # a*
+        if len(frames) == 2:
+            left, right = frames
+            A = plant.CalcJacobianSpatialVelocity(ctx, _kV, left, _ZERO3, right, left)[:, 6:]
+            r = bias(ctx, _kV, left, _ZERO3, right, left).get_coeffs()
+            r = dgemv(1.0, A, vj, 1.0, r, 0, 1, 0, 1, 0, 1)  # J'_rel v + A a*
+            # vj -= A^T (A A^T)^-1 r; dsyrk fills the upper triangle, which dposv reads.
+            y = dposv(dsyrk(1.0, A), r, 0, 1, 1)[1]
+            dgemv(-1.0, A, y, 1.0, vj, 0, 1, 0, 1, 1, 1)
+        last, J1 = frames[-1], Js[-1]
+        rhs = bias(ctx, _kV, last, _ZERO3, self._world, last).get_coeffs()
+        rhs = dgemv(-1.0, J1[:, 6:], vj, -1.0, rhs, 0, 1, 0, 1, 0, 1)  # -(J'_S v + J_S,j v'_j)
+        self._vdot_base[:] = dgesv(J1[:, :6], rhs, 0, 1)[2]
         return vdot
 
     def _reproject(self, tau, J, sol: ContactSolution) -> np.ndarray:
@@ -297,7 +353,7 @@ class ComputedTorqueController(LeafSystem):
         still) and ``M_b dv = G beta - tau_b`` (base rows met by the contacts); the
         inverse dynamics is linear in v', so ``tau' = tau + M dv``."""
         M = self._plant.CalcMassMatrix(self._context)
-        C = np.vstack([*J, M[:6]])
+        C = np.vstack([J, M[:6]])
         r = np.zeros(C.shape[0])
         r[-6:] = sol.fit_error
         dv = C.T @ dposv(C @ C.T, r)[1]
@@ -305,60 +361,67 @@ class ComputedTorqueController(LeafSystem):
         return tau + M @ dv
 
     def _distribute(self, tau_b, J, stance, sol: ContactSolution) -> np.ndarray:
-        """Contact wrenches that give the base rows tau_b (see the module docstring).
+        """Contact wrenches that give the base rows tau_b (see the module docstring);
+        J: the stance Jacobians stacked (6 rows per foot).
 
-        Fills ``sol`` (stance, beta, residual, solver) and returns the joint rows
-        (v order) of sum_feet J_S^T F_S.
+        Fills ``sol`` (stance, beta, residual, solver) and returns the joint columns
+        (v order) of ``[E^T J_1; E^T J_2]`` (F-ordered), so that the joint rows of
+        sum_feet J_S^T F_S are its transpose times beta.
         """
         sol.stance = stance
-        k = self._k
-        if not stance:
-            sol.beta = np.zeros(2 * k)
+        n_feet = len(stance)
+        if not n_feet:
+            sol.beta = np.zeros(2 * self._k)
             sol.residual, sol.solver = float(np.sqrt(tau_b @ tau_b)), -1
-            return self._zero_vj
-        if len(stance) == 2:
-            G, r_inv = self._G2, self._r_inv2
-            np.matmul(J[0][:, :6].T, self._E, out=G[:, :k])
-            np.matmul(J[1][:, :6].T, self._E, out=G[:, k:])
+            return self._zero_JEjT
+        if n_feet == 2:
+            dgemm(1.0, self._E2, J, 0.0, self._JET2, 1, 0, 1)
+            GT, JEjT, GRT, beta0 = self._GT2, self._JEjT2, self._GRT2, self._beta0
             share = self._left_share()
-            r_inv[:k] = (share + self._share_floor) * self._inv_reg
-            r_inv[k:] = (1.0 - share + self._share_floor) * self._inv_reg
+            w = self._w2  # r_i of the left and the right foot's edges
+            w[0, 0, 0] = (share + self._share_floor) * self._inv_reg
+            w[0, 1, 0] = (1.0 - share + self._share_floor) * self._inv_reg
+            np.multiply(self._G3, w, out=self._GR3)  # GRT = R G^T
         else:
-            G, r_inv = J[0][:, :6].T @ self._E, self._r_inv1
+            JET = dgemm(1.0, self._E_F, J, 0.0, None, 1, 0, 0)
+            GT, JEjT, beta0 = JET[:, :6], JET[:, 6:], self._beta0_1
+            GRT = GT * self._r_inv1_col
         # beta = beta0 + beta', beta' >= 0: beta0 gives each stance foot the minimum
         # normal force, so a foot that stands is always pressed onto the ground.
-        beta0 = self._beta0[: G.shape[1]]
-        tau_fit = tau_b - G @ beta0
-        GR = G * r_inv
-        K = GR @ G.T
-        K += self._eye6
-        y = dposv(K, tau_fit)[1]
-        beta = GR.T @ y
-        if beta.min() >= 0.0:
+        tau_fit = dgemv(-1.0, GT, beta0, 1.0, tau_b, 0, 1, 0, 1, 1, 0)  # tau_b - G beta0
+        K = dgemm(1.0, GRT, GT, 1.0, self._eye6, 1, 0, 0)  # G R G^T + I
+        y = dposv(K, tau_fit, 0, 1, 0)[1]  # tau_fit is kept for the NNLS
+        beta = dgemv(1.0, GRT, y)  # R G^T y
+        if np.minimum.reduce(beta) >= 0.0:  # beta.min() without its Python wrapper
             # The unconstrained minimiser is feasible, so it is the solution; its
             # fit residual G beta' - tau_fit equals -y.
-            sol.solver, sol.residual = 0, float(np.sqrt(y @ y))
+            sol.solver, sol.residual = 0, math.sqrt(y.dot(y))
         else:
+            G = GT.T
+            r_inv = self._weights(n_feet)
             A = np.vstack([G, np.diag(1.0 / np.sqrt(r_inv))])
             beta = nnls(A, np.concatenate([tau_fit, np.zeros(len(beta))]), maxiter=500)[0]
             sol.fit_error = G @ beta - tau_fit
             sol.solver, sol.residual = 1, float(np.sqrt(sol.fit_error @ sol.fit_error))
         beta += beta0
         sol.beta = beta
-        if len(stance) == 2:
-            F_l, F_r = self._E @ beta[:k], self._E @ beta[k:]
-            return J[0][:, 6:].T @ F_l + J[1][:, 6:].T @ F_r
-        return J[0][:, 6:].T @ (self._E @ beta)
+        return JEjT
+
+    def _weights(self, n_feet: int) -> np.ndarray:
+        """r_i^-1 of the edges of this tick (after ``_distribute`` set the share)."""
+        if n_feet == 1:
+            return self._r_inv1
+        return np.repeat(self._w2.ravel(), self._k)
 
     def _left_share(self) -> float:
         """The left foot's load share: where the CoM lies from the right sole centre (0)
         to the left one (1), clipped to [0, 1]."""
         ctx = self._context
-        pl = self._sole_frames["left"].CalcPoseInWorld(ctx).translation()
-        pr = self._sole_frames["right"].CalcPoseInWorld(ctx).translation()
-        c = self._plant.CalcCenterOfMassPositionInWorld(ctx, self._instances)
-        dx, dy = pl[0] - pr[0], pl[1] - pr[1]
-        t = ((c[0] - pr[0]) * dx + (c[1] - pr[1]) * dy) / (dx * dx + dy * dy)
+        xl, yl, _ = self._sole_frames["left"].CalcPoseInWorld(ctx).translation().tolist()
+        xr, yr, _ = self._sole_frames["right"].CalcPoseInWorld(ctx).translation().tolist()
+        cx, cy, _ = self._plant.CalcCenterOfMassPositionInWorld(ctx, self._instances).tolist()
+        dx, dy = xl - xr, yl - yr
+        t = ((cx - xr) * dx + (cy - yr) * dy) / (dx * dx + dy * dy)
         return min(max(t, 0.0), 1.0)
 
     # ---------------------------------------------------------------- outputs

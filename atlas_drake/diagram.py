@@ -10,13 +10,24 @@ in actuator order) and ``support_mode`` (1), and optionally
 (plant state) or ``contact_results`` (the plant's ContactResults) are connected
 automatically. With ``targets=None`` the robot holds its nominal posture in double
 support. Every other (vector) output port of the source is logged under its name.
+
+``walk_targets(...)`` is the source of the walk: GaitPlanner -> SupportPolygonSafety ->
+TargetSmoother, wired as in DESIGN.md (the planner proposes, the safety system
+approves or vetoes, the smoother makes the approved targets smooth).
 """
 
+import copy
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.geometry import (
+    Meshcat,
+    MeshcatVisualizer,
+    MeshcatVisualizerParams,
+    Role,
+    SceneGraph,
+)
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, System
@@ -28,8 +39,19 @@ from atlas_drake.scenario import Scenario
 
 _CONTROLLER_TARGET_PORTS = ("desired_state", "desired_acceleration", "support_mode")
 
+@dataclass
+class Parts:
+    """What a target factory gets: the finalized plant and what belongs to it."""
+
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    model: AtlasModel
+    q_nominal: np.ndarray  # plant positions of the nominal standing posture
+    scenario: Scenario
+
+
 #: A callable that builds the target source once the plant exists.
-TargetFactory = Callable[[MultibodyPlant, AtlasModel, np.ndarray], System]
+TargetFactory = Callable[[Parts], System]
 
 
 @dataclass
@@ -81,7 +103,7 @@ def build_station(
     if targets is None:
         source = builder.AddNamedSystem("targets", _hold_posture(model, q_nominal))
     else:
-        source = targets(plant, model, q_nominal)
+        source = targets(Parts(plant, scene_graph, model, q_nominal, scenario))
         if source.get_name() == "":
             source.set_name("targets")
         builder.AddSystem(source)
@@ -166,3 +188,58 @@ def make_simulator(station: Station, q0: np.ndarray | None = None) -> Simulator:
     station.plant.SetVelocities(plant_context, np.zeros(station.plant.num_velocities()))
     simulator.Initialize()
     return simulator
+
+
+def walk_targets(agents: dict, rng: np.random.Generator) -> TargetFactory:
+    """The walk's target source: planner, safety system and smoother in one Diagram.
+
+    Inputs ``estimated_state``, ``contact_results``; outputs ``desired_state``,
+    ``desired_acceleration`` (smoother), ``support_mode``, ``planner_status``
+    (planner), ``safety_status``, ``approved_joint_targets`` (safety system) and
+    ``proposed_joint_targets`` (planner). Subsystems are named ``planner``,
+    ``safety``, ``smoother``.
+    """
+    from atlas_drake.gait import GaitPlanner
+    from atlas_drake.safety import SupportPolygonSafety, non_sole_geometry_ids
+    from atlas_drake.smoother import TargetSmoother
+
+    def build(parts: Parts) -> System:
+        sc = parts.scenario
+        safety_config = copy.deepcopy(sc.safety)
+        # The safety system runs at twice the planner's rate, so its verdict on a
+        # proposal is in the status the planner reads at its next tick.
+        safety_config.update_period = 0.5 * sc.gait.planner_period
+        builder = DiagramBuilder()
+        planner = builder.AddNamedSystem("planner", GaitPlanner(
+            parts.plant, parts.model, parts.q_nominal, sc.gait, sc.safety, agents, rng))
+        safety = builder.AddNamedSystem("safety", SupportPolygonSafety(
+            parts.plant, parts.model, safety_config,
+            non_sole_geometry_ids(parts.plant, parts.scene_graph, parts.model)))
+        smoother = builder.AddNamedSystem("smoother", TargetSmoother(
+            parts.model, sc.gait.smoother_natural_frequency, safety_config.update_period,
+            parts.plant.num_positions()))
+        builder.Connect(planner.GetOutputPort("proposed_joint_targets"),
+                        safety.GetInputPort("proposed_joint_targets"))
+        builder.Connect(planner.GetOutputPort("support_mode"), safety.GetInputPort("support_mode"))
+        builder.Connect(safety.GetOutputPort("safety_status"), planner.GetInputPort("safety_status"))
+        builder.Connect(safety.GetOutputPort("approved_joint_targets"),
+                        smoother.GetInputPort("approved_joint_targets"))
+        builder.ExportInput(planner.GetInputPort("estimated_state"), "estimated_state")
+        builder.ConnectInput("estimated_state", safety.GetInputPort("estimated_state"))
+        builder.ConnectInput("estimated_state", smoother.GetInputPort("estimated_state"))
+        builder.ExportInput(planner.GetInputPort("contact_results"), "contact_results")
+        builder.ConnectInput("contact_results", safety.GetInputPort("contact_results"))
+        builder.ExportOutput(smoother.GetOutputPort("desired_state"), "desired_state")
+        builder.ExportOutput(smoother.GetOutputPort("desired_acceleration"), "desired_acceleration")
+        builder.ExportOutput(planner.GetOutputPort("support_mode"), "support_mode")
+        builder.ExportOutput(planner.GetOutputPort("planner_status"), "planner_status")
+        builder.ExportOutput(safety.GetOutputPort("safety_status"), "safety_status")
+        builder.ExportOutput(planner.GetOutputPort("proposed_joint_targets"),
+                             "proposed_joint_targets")
+        builder.ExportOutput(safety.GetOutputPort("approved_joint_targets"),
+                             "approved_joint_targets")
+        diagram = builder.Build()
+        diagram.set_name("walk_targets")
+        return diagram
+
+    return build

@@ -113,11 +113,13 @@ def run_tracking(scenario: Scenario, mode: str, duration: float = 4.0) -> dict:
     """Track the scripted torso-pitch and arm-swing move with one controller mode."""
     scenario = _with_mode(scenario, mode)
 
-    def targets(plant, model, q_nominal):
+    def targets(parts):
+        model = parts.model
         amplitude = np.zeros(len(model.joint_names))
         for name, deg in TRACKING_MOVE_DEG.items():
             amplitude[model.index(name)] = np.radians(deg)
-        return MotionTargets(Sinusoid(q_nominal[model.q_index], amplitude, 0.5), SupportMode.DOUBLE)
+        q0 = parts.q_nominal[model.q_index]
+        return MotionTargets(Sinusoid(q0, amplitude, 0.5), SupportMode.DOUBLE)
 
     station = build_station(scenario, targets)
     simulator, wall = _simulate(station, duration)
@@ -132,8 +134,8 @@ def run_load_transfer(scenario: Scenario) -> dict:
     scenario.publish_period = scenario.plant_config.time_step  # log every controller tick
     cfg = scenario.load_transfer
 
-    def targets(plant, model, q_nominal):
-        return ScriptedStep(plant, model, q_nominal, cfg)
+    def targets(parts):
+        return ScriptedStep(parts.plant, parts.model, parts.q_nominal, cfg)
 
     station = build_station(scenario, targets)
     duration = 4 * cfg.shift_duration + 2 * cfg.settle_duration + cfg.swing_duration + 2.0

@@ -105,15 +105,24 @@ class PostureSolver:
                 raise PostureError(f"posture outside the {s} leg's joint limits")
         return q
 
-    def com_step(self, q: np.ndarray, tasks: PostureTasks, dp_xy: np.ndarray) -> np.ndarray:
-        """One constrained-CoM-Jacobian step: q moved so the CoM shifts by dp_xy [m]."""
+    def com_step(
+        self, q: np.ndarray, tasks: PostureTasks, dp_xy: np.ndarray, free_legs=SIDES
+    ) -> np.ndarray:
+        """One constrained-CoM-Jacobian step: q moved so the CoM shifts by dp_xy [m].
+
+        The other tasks (soles, pelvis) are held; only the base and ``free_legs`` move.
+        """
         self._plant.SetPositions(self._context, q)
         p = com_position(self._plant, self._context, self._model)
         shifted = PostureTasks(
             tasks.soles, p[:2] + np.asarray(dp_xy), tasks.R_WP, tasks.pelvis_z, tasks.upright
         )
-        J, err = self._stack(shifted)
-        return self._step(np.array(q, dtype=float), J, err)
+        self._columns = self._free_columns(free_legs, True)
+        try:
+            J, err = self._stack(shifted)
+            return self._step(np.array(q, dtype=float), J, err)
+        finally:
+            self._columns = self._free_columns(SIDES, True)
 
     def _step(self, q, J, err) -> np.ndarray:
         Js = J[:, self._columns]

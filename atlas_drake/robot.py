@@ -69,6 +69,9 @@ class SoleGeometry:
 
 SOLE = SoleGeometry()
 
+#: How far below z = 0 the nominal posture puts the soles [m].
+SOLE_PRELOAD_DEPTH = 1e-4
+
 #: Joint groups by name pattern: group -> predicate on the joint name.
 JOINT_GROUPS = {
     "left_leg": lambda n: n.startswith("l_leg_"),
@@ -240,7 +243,7 @@ def nominal_posture(plant: MultibodyPlant, model: AtlasModel, stand) -> np.ndarr
 
     Pelvis upright; hip yaw/roll and ankle roll zero; knees bent by
     ``stand.knee_bend``; each ankle pitch cancels hip + knee pitch so the soles lie
-    flat on the ground (z = 0); arms down beside the torso. The hip pitch is found
+    flat on the ground (``SOLE_PRELOAD_DEPTH`` below z = 0); arms down beside the torso. The hip pitch is found
     (secant iteration) so that the CoM's ground projection is at the midpoint of the
     two sole centres, which is put at the world origin.
     """
@@ -272,9 +275,11 @@ def nominal_posture(plant: MultibodyPlant, model: AtlasModel, stand) -> np.ndarr
         a, b, fa = b, b - fb * (b - a) / (fb - fa), fb
         fb = com_offset(b)
     com_offset(b)
-    # Place the pelvis so the sole midpoint is at the world origin, soles on z = 0.
+    # Place the pelvis so the sole midpoint is at the world origin, the soles touching
+    # the ground: 0.1 mm into it, so the contact exists from the very first step (at
+    # exactly z = 0 round-off may leave them a hair above it, and the robot would drop).
     pelvis = model.pelvis(plant)
-    mid = _sole_midpoint(plant, context, model)
+    mid = _sole_midpoint(plant, context, model) + np.array([0.0, 0.0, SOLE_PRELOAD_DEPTH])
     X_WP = plant.EvalBodyPoseInWorld(context, pelvis)
     plant.SetFreeBodyPose(context, pelvis, RigidTransform(X_WP.translation() - mid))
     return plant.GetPositions(context).copy()

@@ -33,7 +33,6 @@ centre of the sole's contact rectangle, see ``robot.SoleGeometry``); ``X_WS`` th
 of S in W, ``p_WCm`` the CoM's position in W.
 """
 
-from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
@@ -44,34 +43,11 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from atlas_drake.control import STANCE_SIDES, SupportMode
 from atlas_drake.robot import SIDES, SOLE, AtlasModel
+from atlas_drake.scenario import SafetyConfig
 
 #: Prefixes (of the part of a geometry name after the last "::") of the sole contact
 #: points: the only robot geometries allowed to touch the ground.
 SOLE_GEOMETRY_PREFIXES = ("l_foot_sole_", "r_foot_sole_")
-
-
-@dataclass
-class SafetyConfig:
-    """The support-polygon safety system (``safety.SupportPolygonSafety``)."""
-
-    penalty_band_width: float = 0.02  # width of the penalty band inside the polygon's edge [m]
-    goal_tolerance: float = 0.01  # radius of the goal region around the goal point [m]
-    fall_pelvis_height: float = 0.6  # fallen when the pelvis origin is below this height [m]
-    fall_com_outside_distance: float = 0.05  # fallen when the CoM is this far outside [m]
-    update_period: float = 0.01  # period of the veto and fall checks (100 Hz) [s]
-    check_body_contact: bool = True  # fallen when a non-sole robot geometry touches ground
-
-    def validate(self) -> "SafetyConfig":
-        """Raise ValueError on a value that cannot be used; return self."""
-        if not self.penalty_band_width >= 0:
-            raise ValueError("safety.penalty_band_width must be >= 0")
-        if not self.goal_tolerance > 0:
-            raise ValueError("safety.goal_tolerance must be > 0")
-        if not self.fall_com_outside_distance >= 0:
-            raise ValueError("safety.fall_com_outside_distance must be >= 0")
-        if not self.update_period > 0:
-            raise ValueError("safety.update_period must be > 0")
-        return self
 
 
 # ---------------------------------------------------------------------------- geometry

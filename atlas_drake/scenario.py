@@ -26,6 +26,7 @@ from atlas_drake_models import ATLAS_URL
 GAIN_GROUPS = ("legs", "swing_leg", "back", "arms", "neck")
 
 CONTROLLER_MODES = ("computed_torque", "pd_gravity")
+ACTION_MAPS = ("com_jacobian", "thesis")
 
 
 class ScenarioError(ValueError):
@@ -72,7 +73,7 @@ class ControllerConfig:
 class StandConfig:
     """The nominal standing posture (``robot.nominal_posture``)."""
 
-    knee_bend: float = 0.6  # knee pitch of both legs [rad]
+    knee_bend: float = 0.9  # knee pitch of both legs (a crouch leaves reach to step) [rad]
     arm_shoulder_roll: float = 1.3  # |shx| of both arms, arms down beside the torso [rad]
     arm_elbow_roll: float = 0.4  # |elx| of both elbows [rad]
 
@@ -94,6 +95,51 @@ class LoadTransferConfig:
 
 
 @dataclass
+class SafetyConfig:
+    """The support-polygon safety system (``safety.SupportPolygonSafety``)."""
+
+    penalty_band_width: float = 0.02  # width of the penalty band inside the polygon's edge [m]
+    goal_tolerance: float = 0.01  # radius of the goal region around the goal point [m]
+    fall_pelvis_height: float = 0.6  # fallen when the pelvis origin is below this height [m]
+    fall_com_outside_distance: float = 0.05  # fallen when the CoM is this far outside [m]
+    update_period: float = 0.01  # period of the veto and fall checks (100 Hz) [s]
+    check_body_contact: bool = True  # fallen when a non-sole robot geometry touches ground
+
+    def validate(self) -> "SafetyConfig":
+        """Raise ScenarioError on a value that cannot be used; return self."""
+        _check(self.penalty_band_width >= 0, "safety.penalty_band_width must be >= 0")
+        _check(self.goal_tolerance > 0, "safety.goal_tolerance must be > 0")
+        _check(self.fall_com_outside_distance >= 0, "safety.fall_com_outside_distance must be >= 0")
+        _check(self.update_period > 0, "safety.update_period must be > 0")
+        return self
+
+
+@dataclass
+class GaitConfig:
+    """The walk: ``gait.GaitPlanner``, its action maps and the target smoother."""
+
+    steps: int = 6  # steps to walk [-]
+    action_map: str = "com_jacobian"  # "com_jacobian" or "thesis"
+    step_length: float = 0.12  # landing sole centre ahead of the stance sole centre [m]
+    action_unit: float = 0.02  # CoM displacement of one action: one unit of the grid world [m]
+    com_increment: float = 0.001  # part of an action executed per planner tick [m]
+    planner_period: float = 0.01  # one agent decision per period (100 Hz) [s]
+    smoother_natural_frequency: float = 10.0  # w of the target smoother [rad/s]
+    settle_duration: float = 0.5  # hold at the start before the first shift [s]
+    goal_settle_timeout: float = 3.0  # longest wait for the measured CoM to reach a goal [s]
+    episode_timeout: float = 15.0  # longest double-support shift before giving up [s]
+    reanchor_duration: float = 1.0  # after touch-down, move to the re-anchored posture [s]
+    lift_height: float = 0.05  # swing-foot clearance [m]
+    swing_duration: float = 2.0  # lift, forward and lower [s]
+    landing_depth: float = 0.001  # the swing path ends this far below the floor [m]
+    probe_depth: float = 0.01  # then the sole target descends this much more [m]
+    probe_duration: float = 1.5  # duration of that probe; no touch-down by then stops [s]
+    touchdown_force: float = 5.0  # swing-foot normal force that confirms touch-down [N]
+    pretrain: bool = True  # pre-train the three agents with the curriculum at the start
+    min_knee_bend: float = 0.2  # an action that would straighten a knee more is refused [rad]
+
+
+@dataclass
 class Scenario:
     """Everything a simulation of Atlas needs."""
 
@@ -112,6 +158,8 @@ class Scenario:
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     stand: StandConfig = field(default_factory=StandConfig)
     load_transfer: LoadTransferConfig = field(default_factory=LoadTransferConfig)
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
+    gait: GaitConfig = field(default_factory=GaitConfig)
     stand_duration: float = 10.0  # length of a standing simulation [s]
     publish_period: float = 0.01  # logging period of the traces [s]
     meshcat_publish_period: float = 1.0 / 32.0  # Meshcat recording period [s]
@@ -141,6 +189,13 @@ class Scenario:
         _check(lt.stance_foot in ("left", "right"), "load_transfer.stance_foot: left or right")
         for name in ("shift_duration", "swing_duration", "touchdown_force"):
             _check(getattr(lt, name) > 0, f"load_transfer.{name} must be > 0")
+        self.safety.validate()
+        g = self.gait
+        _check(g.steps >= 0, "gait.steps must be >= 0")
+        _check(g.action_map in ACTION_MAPS, f"gait.action_map must be one of {ACTION_MAPS}")
+        for name in ("step_length", "com_increment", "planner_period", "swing_duration",
+                     "smoother_natural_frequency", "touchdown_force", "probe_duration"):
+            _check(getattr(g, name) > 0, f"gait.{name} must be > 0")
         _check(self.stand_duration > 0, "stand_duration must be > 0")
         _check(self.publish_period > 0, "publish_period must be > 0")
         return self
