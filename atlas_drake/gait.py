@@ -211,6 +211,8 @@ class GaitPlanner(LeafSystem):
             else ThesisMap(plant, model, q_nominal, self._solver, config.com_increment)
         )
         self.episodes: list[EpisodeLog] = []  # every finished episode, in order
+        self.phase_log: list[dict] = []  # every phase change: time, phase, goal, sole poses
+        self.steps_log: list[dict] = []  # every confirmed touch-down
         self.episode_counts = {name: 0 for name in AGENT_NAMES}
         n = len(model.joint_names)
         nx = plant.num_positions() + plant.num_velocities()
@@ -285,6 +287,7 @@ class GaitPlanner(LeafSystem):
         q_meas = x[: self._plant.num_positions()].copy()
         plan.action, plan.reward = -1, 0.0
         cfg = self._config
+        phase_before = plan.phase
         if status[_S["fallen"]] > 0.5 and plan.phase != GaitPhase.STOPPED:
             self._stop(plan, t, "the safety system detected a fall")
         phase = plan.phase
@@ -306,8 +309,20 @@ class GaitPlanner(LeafSystem):
                     self._start_shift(plan, t, q_meas)
                 else:
                     self._start_shift(plan, t, q_meas, final=True)
+        if plan.phase != phase_before or not self.phase_log:
+            self._log_phase(plan, t)
         state.get_mutable_abstract_state(int(self._plan)).set_value(plan)
         return EventStatus.Succeeded()
+
+    def _log_phase(self, plan: _Plan, t: float):
+        soles = sole_poses(self._plant, self._context, self._model)
+        entry = {"t": t, "phase": plan.phase.name, "goal_kind": plan.goal_kind,
+                 "goal_xy": [float(v) for v in self._goal_point(plan)],
+                 "support_mode": int(plan.mode)}
+        for side, X in soles.items():
+            yaw = float(np.arctan2(X.rotation().matrix()[1, 0], X.rotation().matrix()[0, 0]))
+            entry[side] = [float(X.translation()[0]), float(X.translation()[1]), yaw]
+        self.phase_log.append(entry)
 
     # -- double support ------------------------------------------------------
     def _start_shift(self, plan: _Plan, t: float, q_meas: np.ndarray, final: bool = False):
@@ -402,6 +417,16 @@ class GaitPlanner(LeafSystem):
         plan.v_cmd = np.zeros_like(plan.v_cmd)
         plan.mode = SupportMode.DOUBLE
         plan.steps_completed += 1
+        stance = plan.goal_kind
+        swing = "left" if stance == "right" else "right"
+        land, base = soles[swing].translation(), soles[stance].translation()
+        self.steps_log.append({
+            "index": plan.steps_completed, "swing": swing, "stance": stance,
+            "touchdown_time": t, "step_length_m": float(land[0] - base[0]),
+            "landing_xy": [float(land[0]), float(land[1])],
+            "stance_xy": [float(base[0]), float(base[1])],
+            "swing_start_time": plan.phase_start,
+        })
         plan.phase, plan.phase_start = GaitPhase.REANCHOR, t
         plan.agent, plan.pending, plan.swing_force = None, None, 0.0
 

@@ -1,0 +1,121 @@
+"""Atlas walks forward statically under the hybrid controller, in Drake.
+
+Pre-trains the three Q-learning agents with the curriculum (or loads them with
+--weights), builds the diagram (plant, computed-torque controller, gait planner,
+support-polygon safety system, target smoother), simulates the walk, and writes a
+run folder: summary.json, traces.npz, plots/, replay.html and weights.json.
+
+Exit status: 0 when every requested step was walked; 3 when the robot fell; 1 when
+the planner stopped for another reason (a missed touch-down or a timeout); 2 for bad
+input; 130 when interrupted (Ctrl-C). In every case but bad input the run folder
+holds what was logged up to the end.
+"""
+
+import argparse
+import datetime
+import sys
+from pathlib import Path
+
+from atlas_drake.scenario import ScenarioError, load_scenario
+
+RUNS_DIR = Path("runs")
+
+
+class RunError(Exception):
+    """Bad input to the run: reported as one line with exit status 2."""
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(
+        prog="python -m atlas_drake.run", description=__doc__.split("\n\n")[0]
+    )
+    parser.add_argument("--scenario", help="scenario YAML overriding the defaults")
+    parser.add_argument("--steps", type=int, help="number of steps to walk (default 6)")
+    parser.add_argument("--seed", type=int, help="random seed (default: the scenario's, 0)")
+    parser.add_argument("--out", help="run folder (default: a new timestamped folder in runs/)")
+    parser.add_argument("--action-map", choices=("com_jacobian", "thesis"), help="action map")
+    parser.add_argument(
+        "--controller", choices=("computed_torque", "pd_gravity"), help="joint controller"
+    )
+    parser.add_argument("--weights", help="agents' weights (a weights.json of an earlier run)")
+    parser.add_argument("--meshcat", action="store_true", help="show the walk live in Meshcat")
+    parser.add_argument("--no-replay", action="store_true", help="do not write replay.html")
+    parser.add_argument("--no-plots", action="store_true", help="do not write plots/")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    return parser.parse_args(argv)
+
+
+def make_scenario(args):
+    """The scenario with the command line's overrides; raises ScenarioError."""
+    scenario = load_scenario(args.scenario)
+    if args.steps is not None:
+        scenario.gait.steps = args.steps
+    if args.seed is not None:
+        scenario.random_seed = args.seed
+    if args.action_map is not None:
+        scenario.gait.action_map = args.action_map
+    if args.controller is not None:
+        scenario.controller.mode = args.controller
+    if scenario.gait.steps < 1:
+        raise ScenarioError("--steps must be at least 1")
+    return scenario.validate()
+
+
+def run_folder(out: str | None) -> Path:
+    """The run folder, created; raises RunError when it cannot be written."""
+    if out is None:
+        stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H%M%S")
+        folder = RUNS_DIR / stamp
+        n = 1
+        while folder.exists():
+            folder, n = RUNS_DIR / f"{stamp}_{n}", n + 1
+    else:
+        folder = Path(out)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / ".write_test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as e:
+        raise RunError(f"cannot write the run folder {folder}: {e.strerror}") from None
+    return folder
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    try:
+        scenario = make_scenario(args)
+        if args.weights is not None and not Path(args.weights).is_file():
+            raise RunError(f"weights file not found: {args.weights}")
+        folder = run_folder(args.out)
+    except (ScenarioError, RunError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    from atlas_drake.walk import WalkError, walk
+
+    try:
+        result = walk(
+            scenario,
+            folder,
+            weights=args.weights,
+            meshcat=args.meshcat,
+            replay=not args.no_replay,
+            plots=not args.no_plots,
+            progress=not args.quiet,
+        )
+    except WalkError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    s = result.summary
+    print(
+        f"{s['steps_completed']}/{s['steps_requested']} steps, distance {s['distance_m']:.3f} m, "
+        f"fell: {s['fell']}, min support margin {s['min_support_margin_m'] * 1000:.1f} mm, "
+        f"sim {s['sim_time_s']:.1f} s in {s['wall_time_s']:.1f} s "
+        f"(realtime factor {s['realtime_factor']:.2f}); {s['end_reason']}"
+    )
+    print(f"run folder: {folder}")
+    return result.exit_status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

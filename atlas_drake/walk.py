@@ -1,0 +1,325 @@
+"""The walk as a library call: ``walk(scenario, folder)`` runs it and writes the run folder.
+
+Used by ``python -m atlas_drake.run`` and the notebooks. The run folder holds:
+- ``summary.json``: the figures of the run (see ``summarize``);
+- ``traces.npz``: every logged signal (``atlas_drake.traces.Trace``);
+- ``plots/``: the figures of ``atlas_drake.plots.save_all``;
+- ``replay.html``: a self-contained Meshcat recording (unless ``replay=False``);
+- ``weights.json``: the three agents after the walk (load them with ``--weights``).
+A fall, a stop of the planner or Ctrl-C end the simulation early; everything logged
+up to then is still written.
+"""
+
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from pydrake.systems.framework import EventStatus
+
+from atlas_drake.control import DIAGNOSTIC_NAMES
+from atlas_drake.diagram import Station, build_station, make_simulator, walk_targets
+from atlas_drake.gait import AGENT_NAMES, PLANNER_STATUS_NAMES, GaitPhase, make_agents
+from atlas_drake.learning import AgentFileError, ApproximateQAgent
+from atlas_drake.robot import SOLE
+from atlas_drake.safety import SAFETY_STATUS_NAMES
+from atlas_drake.scenario import Scenario, dump_scenario
+from atlas_drake.traces import Trace, state_names, trace_from_station
+
+WEIGHTS_FORMAT = "atlas_drake.agents"
+WEIGHTS_FORMAT_VERSION = 1
+#: After the planner reaches STAND the simulation goes on this long [s].
+STAND_HOLD = 1.0
+#: Simulated-time budget per requested step before the run is cut off [s].
+TIME_PER_STEP_BUDGET = 15.0
+
+
+class WalkError(Exception):
+    """Bad input to a walk (e.g. an unreadable weights file): one line."""
+
+
+@dataclass
+class WalkResult:
+    summary: dict
+    trace: Trace
+    exit_status: int  # 0 all steps, 1 stopped, 3 fell, 130 interrupted
+    station: Station
+    files: dict = field(default_factory=dict)  # name -> Path of what was written
+
+
+def load_agents(path, seed_sequence: np.random.SeedSequence) -> dict:
+    """The three agents from a weights.json; raises WalkError (one line)."""
+    try:
+        data = json.loads(Path(path).read_text())
+    except (OSError, json.JSONDecodeError) as e:
+        raise WalkError(f"cannot read weights file {path}: {e}") from None
+    if not isinstance(data, dict) or data.get("format") != WEIGHTS_FORMAT:
+        raise WalkError(f"{path} is not an atlas_drake weights file")
+    if data.get("format_version") != WEIGHTS_FORMAT_VERSION:
+        raise WalkError(f"{path}: weights format version {data.get('format_version')!r}")
+    agents = {}
+    for name, child in zip(AGENT_NAMES, seed_sequence.spawn(len(AGENT_NAMES)), strict=True):
+        try:
+            agents[name] = ApproximateQAgent.from_dict(
+                data["agents"][name], rng=np.random.default_rng(child)
+            )
+        except (KeyError, TypeError):
+            raise WalkError(f"{path}: no agent {name!r}") from None
+        except AgentFileError as e:
+            raise WalkError(f"{path}: agent {name}: {e}") from None
+    return agents
+
+
+def save_agents(agents: dict, path: Path) -> None:
+    data = {
+        "format": WEIGHTS_FORMAT,
+        "format_version": WEIGHTS_FORMAT_VERSION,
+        "agents": {name: agent.to_dict() for name, agent in agents.items()},
+    }
+    path.write_text(json.dumps(data))
+
+
+def walk(
+    scenario: Scenario,
+    folder: Path,
+    weights: str | None = None,
+    meshcat=False,
+    replay: bool = True,
+    plots: bool = True,
+    progress: bool = True,
+) -> WalkResult:
+    """Runs the walk and writes the run folder (module docstring)."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    seeds = np.random.SeedSequence(scenario.random_seed)
+    agent_seeds, planner_seed = seeds.spawn(2)
+    pretrain = {}
+    start = time.perf_counter()
+    if weights is not None:
+        agents = load_agents(weights, agent_seeds)
+    else:
+        agents, results = make_agents(agent_seeds, pretrain=scenario.gait.pretrain)
+        pretrain = {
+            name: {"sweeps": r.sweeps, "episodes": r.episodes, "converged": r.converged,
+                   "final_side": r.final_side}
+            for name, r in results.items()
+        }
+    pretrain_wall = time.perf_counter() - start
+
+    viz = _make_meshcat(meshcat or replay)
+    station = build_station(
+        scenario, walk_targets(agents, np.random.default_rng(planner_seed)), meshcat=viz
+    )
+    planner = station.targets.GetSubsystemByName("planner")
+    safety = station.targets.GetSubsystemByName("safety")
+    simulator = make_simulator(station)
+    duration = scenario.gait.settle_duration + TIME_PER_STEP_BUDGET * (scenario.gait.steps + 1)
+    monitor = _Monitor(station, planner, safety, duration, progress)
+    simulator.set_monitor(monitor)
+    if station.visualizer is not None:
+        station.visualizer.StartRecording(False)
+    interrupted = False
+    start = time.perf_counter()
+    try:
+        simulator.AdvanceTo(duration)
+    except KeyboardInterrupt:
+        interrupted = True
+    wall = time.perf_counter() - start
+    monitor.finish()
+    context = simulator.get_context()
+
+    trace = _trace(station, context, planner, safety, scenario, pretrain)
+    summary = summarize(trace, scenario, wall, pretrain_wall, station, planner, context)
+    summary["interrupted"] = interrupted
+    summary["end_reason"] = (
+        "interrupted" if interrupted else monitor.reason or "reached the time budget"
+    )
+    files = {"summary": folder / "summary.json", "traces": folder / "traces.npz",
+             "weights": folder / "weights.json"}
+    trace.save(files["traces"])
+    save_agents(agents, files["weights"])
+    if plots:
+        from atlas_drake.plots import save_all
+
+        files["plots"] = folder / "plots"
+        save_all(trace, files["plots"])
+    if replay and station.visualizer is not None:
+        station.visualizer.StopRecording()
+        station.visualizer.PublishRecording()
+        files["replay"] = folder / "replay.html"
+        files["replay"].write_text(station.meshcat.StaticHtml())
+    files["summary"].write_text(json.dumps(summary, indent=2))
+    if interrupted:
+        status = 130
+    elif summary["fell"]:
+        status = 3
+    elif summary["steps_completed"] >= summary["steps_requested"]:
+        status = 0
+    else:
+        status = 1
+    return WalkResult(summary, trace, status, station, files)
+
+
+def _make_meshcat(wanted: bool):
+    if not wanted:
+        return None
+    from pydrake.geometry import Meshcat
+
+    try:
+        return Meshcat()
+    except Exception as e:  # no free port, for instance: the walk goes on without it
+        print(f"warning: Meshcat unavailable ({e}); no replay", file=sys.stderr)
+        return None
+
+
+class _Monitor:
+    """Ends the simulation on a fall, a planner stop, or STAND_HOLD after STAND;
+    draws the progress bar."""
+
+    def __init__(self, station, planner, safety, duration, progress: bool):
+        self._diagram, self._planner, self._safety = station.diagram, planner, safety
+        self._duration, self._progress = duration, progress
+        self._steps = station.scenario.gait.steps
+        self._fallen = SAFETY_STATUS_NAMES.index("fallen")
+        self._stand_since = None
+        self._last_draw = 0.0
+        self.reason = ""
+
+    def __call__(self, root_context):
+        t = root_context.get_time()
+        status = self._safety.GetOutputPort("safety_status").Eval(
+            self._safety.GetMyContextFromRoot(root_context)
+        )
+        plan = self._planner._plan_of(self._planner.GetMyContextFromRoot(root_context))
+        if self._progress and time.perf_counter() - self._last_draw > 0.5:
+            self._draw(t, plan)
+        if status[self._fallen] > 0.5:
+            reason = self._safety.fall_message(int(status[self._fallen + 1]))
+            self.reason = f"fell: {reason}"
+            return EventStatus.ReachedTermination(self._diagram, self.reason)
+        if plan.phase == GaitPhase.STOPPED:
+            self.reason = f"planner stopped: {plan.message}"
+            return EventStatus.ReachedTermination(self._diagram, self.reason)
+        if plan.phase == GaitPhase.STAND:
+            self._stand_since = t if self._stand_since is None else self._stand_since
+            if t - self._stand_since >= STAND_HOLD:
+                self.reason = "walked every step and stood"
+                return EventStatus.ReachedTermination(self._diagram, self.reason)
+        return EventStatus.DidNothing()
+
+    def _draw(self, t, plan):
+        self._last_draw = time.perf_counter()
+        frac = min(plan.steps_completed / max(self._steps, 1), 1.0)
+        bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
+        line = (f"[{bar}] steps {plan.steps_completed}/{self._steps}  t = {t:6.2f} s  "
+                f"{plan.phase.name:<11}")
+        if sys.stderr.isatty():
+            print("\r" + line, end="", file=sys.stderr, flush=True)
+        elif int(t) % 5 == 0:
+            print(line, file=sys.stderr, flush=True)
+
+    def finish(self):
+        if self._progress and sys.stderr.isatty():
+            print(file=sys.stderr)
+
+
+def _trace(station, context, planner, safety, scenario, pretrain) -> Trace:
+    model = station.model
+    joints = list(model.joint_names)
+    names = {
+        "state": state_names(station.plant),
+        "actuation": joints,
+        "targets": [f"{j}_q_d" for j in joints] + [f"{j}_v_d" for j in joints],
+        "diagnostics": list(DIAGNOSTIC_NAMES),
+        "support_mode": ["support_mode"],
+        "planner_status": list(PLANNER_STATUS_NAMES),
+        "safety_status": list(SAFETY_STATUS_NAMES),
+        "proposed_joint_targets": [f"{j}_q_d" for j in joints] + [f"{j}_v_d" for j in joints],
+        "approved_joint_targets": [f"{j}_q_d" for j in joints] + [f"{j}_v_d" for j in joints],
+    }
+    meta = {
+        "joint_names": joints,
+        "effort_limits": model.effort_limits.tolist(),
+        "sole": {"x_min": SOLE.x_min, "x_max": SOLE.x_max, "y_outer": SOLE.y_outer,
+                 "y_inner": SOLE.y_inner, "z_sole": SOLE.z_sole},
+        "penalty_band_width": scenario.safety.penalty_band_width,
+        "goal_tolerance": scenario.safety.goal_tolerance,
+        "phases": planner.phase_log,
+        "sole_poses": [{"t": p["t"], "left": p["left"], "right": p["right"]}
+                       for p in planner.phase_log],
+        "steps": planner.steps_log,
+        "episodes": [vars(e) for e in planner.episodes],
+        "scenario_yaml": dump_scenario(scenario),
+        "seed": scenario.random_seed,
+        "pretraining": pretrain,
+    }
+    return trace_from_station(station, context, names, meta)
+
+
+def summarize(trace, scenario, wall, pretrain_wall, station, planner, context) -> dict:
+    """The figures of summary.json (all measured from the trace and the systems)."""
+    t_state = trace.signals["state"].times
+    x = trace.signals["state"].data
+    names = list(trace.signals["state"].names)
+    pelvis_x = x[:, names.index("pelvis_x")] if "pelvis_x" in names else x[:, 4]
+    pelvis_z = x[:, names.index("pelvis_z")] if "pelvis_z" in names else x[:, 6]
+    _, margin = trace.column("safety_status", "margin")
+    _, vetoes = trace.column("planner_status", "vetoes")
+    _, fallen = trace.column("safety_status", "fallen")
+    qi = station.model.q_index
+    targets = trace.signals["targets"].data[:, : len(qi)]
+    errors = np.degrees(np.abs(targets - x[:, qi]))
+    steps = planner.steps_log
+    lengths = [s["step_length_m"] for s in steps]
+    durations = np.diff([scenario.gait.settle_duration] + [s["touchdown_time"] for s in steps])
+    sim_time = float(context.get_time())
+    ticks = getattr(station.controller, "tick_times_us", None)
+    episodes = {
+        name: {
+            "episodes": sum(e.agent == name for e in planner.episodes),
+            "reached_goal": sum(e.agent == name and e.reached_goal for e in planner.episodes),
+            "mean_return": _mean([e.episode_return for e in planner.episodes if e.agent == name]),
+            "mean_actions": _mean([e.steps for e in planner.episodes if e.agent == name]),
+        }
+        for name in AGENT_NAMES
+    }
+    return {
+        "steps_requested": scenario.gait.steps,
+        "steps_completed": len(steps),
+        "fell": bool(fallen.max() > 0.5 or pelvis_z.min() < scenario.safety.fall_pelvis_height),
+        "distance_m": float(pelvis_x[-1] - pelvis_x[0]),
+        "step_lengths_m": lengths,
+        "min_step_length_m": min(lengths) if lengths else None,
+        "time_per_step_s": durations.tolist(),
+        "sim_time_s": sim_time,
+        "wall_time_s": wall,
+        "realtime_factor": sim_time / wall if wall > 0 else None,
+        "pretrain_wall_s": pretrain_wall,
+        "min_support_margin_m": float(margin[t_state <= sim_time].min()),
+        "vetoed_actions": int(vetoes[-1]),
+        "penalized_actions": int(trace.column("planner_status", "penalties")[1][-1]),
+        "max_joint_tracking_error_deg": float(errors.max()),
+        "rms_joint_tracking_error_deg": float(math.sqrt(np.mean(errors**2))),
+        "controller_tick_us_median": float(np.median(ticks)) if ticks else None,
+        "controller_feasible_fraction": float(
+            trace.column("diagnostics", "feasible")[1].mean()),
+        "agents": episodes,
+        "action_map": scenario.gait.action_map,
+        "controller": scenario.controller.mode,
+        "seed": scenario.random_seed,
+        "scenario": scenario_dict(scenario),
+    }
+
+
+def scenario_dict(scenario: Scenario) -> dict:
+    """The scenario as plain data (via its YAML)."""
+    import yaml
+
+    return yaml.safe_load(dump_scenario(scenario))
+
+
+def _mean(values) -> float | None:
+    return float(np.mean(values)) if values else None
