@@ -40,7 +40,9 @@ Action maps (``GaitConfig.action_map``), each action being a compass displacemen
   together (feet stay parallel to the ground) for the frontal component and torso
   pitch (``back_bky``) for the sagittal one; single support, the stance leg's hip and
   ankle roll (frontal) and hip and ankle pitch (sagittal), with the swing leg's hip
-  angles changed alike so it stays aligned with the stance leg. Each set's angle
+  angles changed alike so it stays aligned with the stance leg. In double support the
+  left leg then takes a small IK correction that keeps its sole in place (the hips'
+  mirrored offsets make the common roll only approximately a parallelogram). Each set's angle
   increment is ``com_increment`` divided by its CoM lever (dCoM / dangle at the
   nominal posture, by forward kinematics).
 
@@ -624,19 +626,19 @@ class ThesisMap:
             )
         self._lower, self._upper = model.position_lower + 0.02, model.position_upper - 0.02
 
-    def _scaled(self, plant, q_nominal, d, axis, increment, stance=None):
-        """d scaled so one increment moves the CoM by ``increment`` along +axis (FK)."""
+    def _scaled(self, plant, q_nominal, d, axis, increment, stance="right"):
+        """d scaled so one increment moves the CoM by ``increment`` along +axis (FK with
+        the stance sole kept where it is: it is the body that moves over the feet)."""
         model = self._model
         ctx = plant.CreateDefaultContext()
+        plant.SetPositions(ctx, q_nominal)
+        X = sole_poses(plant, ctx, model, (stance,))
         h = 1e-4
         coms = []
         for sign in (-1.0, 1.0):
             q = np.array(q_nominal)
             q[model.q_index] += sign * h * d
-            if stance is not None:  # keep the stance sole where it is
-                plant.SetPositions(ctx, q_nominal)
-                X = sole_poses(plant, ctx, model, (stance,))
-                q = self._solver.solve(q, PostureTasks(X, upright=False), free_legs=())
+            q = self._solver.solve(q, PostureTasks(X, upright=False), free_legs=())
             plant.SetPositions(ctx, q)
             coms.append(com_position(plant, ctx, model)[axis])
         lever = (coms[1] - coms[0]) / (2 * h)
@@ -649,8 +651,15 @@ class ThesisMap:
         joints = q[model.q_index] + dx * sets[0] + dy * sets[1]
         q[model.q_index] = np.clip(joints, self._lower, self._upper)
         soles = sole_poses(plant, context, model, stance)
-        side = stance[-1]
-        return self._solver.solve(q, PostureTasks({side: soles[side]}, upright=False), free_legs=())
+        q = self._solver.solve(q, PostureTasks({"right": soles["right"]} if len(stance) == 2
+                                               else soles, upright=False), free_legs=())
+        if len(stance) == 2:
+            # The legs' hip offsets are mirrored, so rolling both legs alike is not an
+            # exact parallelogram: close the chain with the left leg (a small IK
+            # correction of its six joints keeps the left sole where it is).
+            q = self._solver.solve(q, PostureTasks({"left": soles["left"]}),
+                                   free_legs=("left",), free_base=False)
+        return q
 
 
 def make_agents(seed_sequence: np.random.SeedSequence, parameters=None, pretrain: bool = True,
