@@ -1,0 +1,149 @@
+"""GaitPlanner on its own: the phase machine driven by fixed input sequences."""
+
+import numpy as np
+import pytest
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.plant import ContactResults
+from pydrake.systems.analysis import Simulator
+
+from atlas_drake.control import SupportMode
+from atlas_drake.gait import AGENT_NAMES, PLANNER_STATUS_NAMES, GaitPhase, GaitPlanner, make_agents
+from atlas_drake.kinematics import sole_poses
+from atlas_drake.safety import SAFETY_STATUS_NAMES
+from atlas_drake.scenario import Scenario
+
+P = {n: i for i, n in enumerate(PLANNER_STATUS_NAMES)}
+S = {n: i for i, n in enumerate(SAFETY_STATUS_NAMES)}
+
+
+class Harness:
+    """The planner alone in a Simulator with fixed (and changeable) inputs."""
+
+    def __init__(self, atlas, seed=0, action_map="com_jacobian", pretrain=False):
+        sc = Scenario()
+        sc.gait.action_map = action_map
+        self.atlas, self.scenario = atlas, sc
+        agents, _ = make_agents(np.random.SeedSequence(seed), pretrain=pretrain)
+        self.dut = GaitPlanner(atlas.plant, atlas.model, atlas.q_nominal, sc.gait, sc.safety,
+                               agents, np.random.default_rng(seed))
+        self.sim = Simulator(self.dut)
+        self.ctx = self.sim.get_mutable_context()
+        self.set_state(atlas.q_nominal)
+        self.status = np.zeros(len(SAFETY_STATUS_NAMES))
+        self.dut.GetInputPort("safety_status").FixValue(self.ctx, self.status)
+        self.dut.GetInputPort("contact_results").FixValue(
+            self.ctx, AbstractValue.Make(ContactResults()))
+        self.sim.Initialize()
+
+    def set_state(self, q):
+        x = np.concatenate([q, np.zeros(self.atlas.plant.num_velocities())])
+        self.dut.GetInputPort("estimated_state").FixValue(self.ctx, x)
+
+    def set_status(self, **values):
+        s = np.zeros(len(SAFETY_STATUS_NAMES))
+        for k, v in values.items():
+            s[S[k]] = v
+        self.dut.GetInputPort("safety_status").FixValue(self.ctx, s)
+
+    def status_out(self):
+        return self.dut.GetOutputPort("planner_status").Eval(self.ctx)
+
+    def phase(self):
+        return GaitPhase(int(self.status_out()[P["phase"]]))
+
+    def advance_until(self, phase, limit):
+        while self.phase() != phase and self.ctx.get_time() < limit:
+            self.sim.AdvanceTo(self.ctx.get_time() + self.scenario.gait.planner_period)
+        return self.phase() == phase
+
+    def plan(self):
+        return self.dut._plan_of(self.ctx)
+
+
+def test_settle_then_double_support_shift_to_the_right_sole(atlas):
+    h = Harness(atlas, pretrain=True)
+    h.sim.AdvanceTo(0.3)
+    assert h.phase() == GaitPhase.SETTLE
+    q_d = h.dut.GetOutputPort("proposed_joint_targets").Eval(h.ctx)[:30]
+    np.testing.assert_allclose(q_d, atlas.q_nominal[atlas.model.q_index], atol=1e-12)
+    assert h.advance_until(GaitPhase.CONVERGE, 4.0)
+    s = h.status_out()
+    ctx = atlas.plant.CreateDefaultContext()
+    atlas.plant.SetPositions(ctx, atlas.q_nominal)
+    right = sole_poses(atlas.plant, ctx, atlas.model)["right"].translation()
+    # The goal is the right sole's centre (neither foot is ahead); the commanded CoM got
+    # there, within the goal tolerance, by compass moves of one grid unit.
+    np.testing.assert_allclose([s[P["goal_x"]], s[P["goal_y"]]], right[:2], atol=1e-9)
+    com = np.array([s[P["commanded_com_x"]], s[P["commanded_com_y"]]])
+    assert np.linalg.norm(com - right[:2]) <= h.scenario.safety.goal_tolerance
+    assert h.dut.GetOutputPort("support_mode").Eval(h.ctx)[0] == SupportMode.DOUBLE
+    (episode,) = h.dut.episodes
+    assert episode.agent == "double" and episode.reached_goal and episode.steps >= 5
+
+
+def test_converge_waits_for_the_measured_com_then_swings(atlas):
+    h = Harness(atlas, pretrain=True)
+    assert h.advance_until(GaitPhase.CONVERGE, 4.0)
+    # The body has not moved (the measured state is still nominal): no swing.
+    h.sim.AdvanceTo(h.ctx.get_time() + 0.2)
+    assert h.phase() == GaitPhase.CONVERGE
+    # Now the measured posture is the commanded one: the CoM is over the right sole.
+    h.set_state(h.plan().q_cmd)
+    assert h.advance_until(GaitPhase.SWING, h.ctx.get_time() + 0.1)
+    assert h.dut.GetOutputPort("support_mode").Eval(h.ctx)[0] == SupportMode.RIGHT
+    left = atlas.model.leg("left")
+    before = h.dut.GetOutputPort("proposed_joint_targets").Eval(h.ctx)[left].copy()
+    h.sim.AdvanceTo(h.ctx.get_time() + 0.5)
+    after = h.dut.GetOutputPort("proposed_joint_targets").Eval(h.ctx)
+    assert np.max(np.abs(after[left] - before)) > 0.02  # the swing leg lifts
+    assert np.max(np.abs(after[30:][left])) > 0.0  # with the path's velocities
+    # No contact force ever comes: the planner stops after the probe.
+    end = h.ctx.get_time() + h.scenario.gait.swing_duration + h.scenario.gait.probe_duration
+    assert h.advance_until(GaitPhase.STOPPED, end + 0.1)
+    assert "touch-down" in h.dut.message(h.ctx)
+
+
+def test_converge_timeout_stops(atlas):
+    h = Harness(atlas, pretrain=True)
+    assert h.advance_until(GaitPhase.CONVERGE, 4.0)
+    assert h.advance_until(GaitPhase.STOPPED, h.ctx.get_time() + 3.5)
+    assert "settle" in h.dut.message(h.ctx)
+
+
+def test_veto_undoes_the_move_and_punishes(atlas):
+    h = Harness(atlas)
+    h.sim.AdvanceTo(0.7)
+    assert h.phase() == GaitPhase.SHIFT
+    h.set_status(vetoed=1.0)
+    com_before = h.status_out()[[P["commanded_com_x"], P["commanded_com_y"]]].copy()
+    h.sim.AdvanceTo(h.ctx.get_time() + 0.3)
+    s = h.status_out()
+    assert s[P["vetoes"]] >= 10 and s[P["penalties"]] >= s[P["vetoes"]]
+    com_after = s[[P["commanded_com_x"], P["commanded_com_y"]]]
+    # Each increment is undone on the next tick, so the commanded CoM stays put.
+    assert np.linalg.norm(com_after - com_before) < 1.5 * h.scenario.gait.com_increment
+    assert h.dut.agents["double"].weights[4] < 0.0  # the punishment feature learned
+
+
+def test_fall_stops_the_planner(atlas):
+    h = Harness(atlas)
+    h.sim.AdvanceTo(0.7)
+    h.set_status(fallen=1.0)
+    h.sim.AdvanceTo(0.75)
+    assert h.phase() == GaitPhase.STOPPED
+    assert "fall" in h.dut.message(h.ctx)
+
+
+@pytest.mark.parametrize("action_map", ["com_jacobian", "thesis"])
+def test_same_seed_same_decisions(atlas, action_map):
+    runs = []
+    for _ in range(2):
+        h = Harness(atlas, seed=3, action_map=action_map)
+        actions = []
+        while h.ctx.get_time() < 2.0:
+            h.sim.AdvanceTo(h.ctx.get_time() + 0.01)
+            actions.append(h.status_out()[P["action"]])
+        runs.append((actions, h.plan().q_cmd.copy()))
+    assert runs[0][0] == runs[1][0]
+    np.testing.assert_array_equal(runs[0][1], runs[1][1])
+    assert set(AGENT_NAMES) == {"double", "single_left", "single_right"}

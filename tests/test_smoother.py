@@ -1,0 +1,68 @@
+"""TargetSmoother: closed-form critically damped filter of the approved targets."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from atlas_drake.smoother import TargetSmoother
+
+
+@pytest.fixture
+def dut(atlas):
+    return TargetSmoother(atlas.model, natural_frequency=10.0, period=0.005,
+                          nq=atlas.plant.num_positions())
+
+
+def _run(dut, atlas, target_q, duration, x=None):
+    sim = Simulator(dut)
+    ctx = sim.get_mutable_context()
+    x = np.concatenate([atlas.q_nominal, np.zeros(atlas.plant.num_velocities())]) if x is None else x
+    dut.GetInputPort("estimated_state").FixValue(ctx, x)
+    dut.GetInputPort("approved_joint_targets").FixValue(ctx, np.concatenate([target_q, np.zeros(30)]))
+    sim.Initialize()
+    sim.AdvanceTo(duration)
+    return sim, ctx
+
+
+def test_starts_at_the_measured_posture_at_rest(dut, atlas):
+    q0 = atlas.q_nominal[atlas.model.q_index]
+    sim, ctx = _run(dut, atlas, q0 + 0.1, 0.0)
+    out = dut.GetOutputPort("desired_state").Eval(ctx)
+    np.testing.assert_allclose(out[:30], q0)
+    np.testing.assert_allclose(out[30:], 0.0)
+
+
+def test_step_response_matches_the_ode_and_is_smooth(dut, atlas):
+    q0 = atlas.q_nominal[atlas.model.q_index]
+    step = 0.05
+    sim, ctx = _run(dut, atlas, q0 + step, 0.0)
+    w, times, values = 10.0, np.linspace(0.0, 0.6, 121), []
+    for t in times:
+        sim.AdvanceTo(t)
+        q = dut.GetOutputPort("desired_state").Eval(ctx)
+        a = dut.GetOutputPort("desired_acceleration").Eval(ctx)
+        values.append((q[0] - q0[0], q[30], a[0]))
+    e, v, a = np.array(values).T
+    # Critically damped step response from rest (the input is sampled at t = 0):
+    # x(t) = step (1 - (1 + w t) exp(-w t)).
+    expected = step * (1 - (1 + w * times) * np.exp(-w * times))
+    np.testing.assert_allclose(e, expected, atol=1e-9)
+    np.testing.assert_allclose(v[1:-1], np.gradient(e, times)[1:-1], atol=2e-3)
+    assert np.max(np.abs(a)) <= w * w * step + 1e-9  # peak acceleration w^2 d
+    assert e[-1] == pytest.approx(step * (1 - 7 * np.exp(-6)), rel=1e-6)
+
+
+def test_ramp_is_followed_with_lag_2v_over_w(dut, atlas):
+    # Feed a ramp by updating the input before each period.
+    q0 = atlas.q_nominal[atlas.model.q_index]
+    sim, ctx = _run(dut, atlas, q0, 0.0)
+    port = dut.GetInputPort("approved_joint_targets")
+    speed, t = 0.1, 0.0
+    while t < 2.0:
+        t += 0.005
+        port.FixValue(ctx, np.concatenate([q0 + speed * t, np.zeros(30)]))
+        sim.AdvanceTo(t)
+    q = dut.GetOutputPort("desired_state").Eval(ctx)
+    lag = (q0[0] + speed * t) - q[0]
+    assert lag == pytest.approx(2 * speed / 10.0 + speed * 0.005, rel=0.05)
+    assert q[30] == pytest.approx(speed, rel=1e-3)
