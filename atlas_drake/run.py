@@ -25,9 +25,18 @@ class RunError(Exception):
     """Bad input to the run: reported as one line with exit status 2."""
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line on stderr and exit status 2."""
+
+    def error(self, message):
+        self.exit(2, f"error: {message} (see --help)\n")
+
+
 def parse_args(argv=None) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(
-        prog="python -m atlas_drake.run", description=__doc__.split("\n\n")[0]
+    parser = OneLineParser(
+        prog="python -m atlas_drake.run",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--scenario", help="scenario YAML overriding the defaults")
     parser.add_argument("--steps", type=int, help="number of steps to walk (default 6)")
