@@ -17,7 +17,7 @@ Conventions used throughout the package:
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.geometry import Box, HalfSpace
+from pydrake.geometry import Box
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
@@ -188,7 +188,7 @@ def add_atlas(
     ``model_url`` is the project's ``package://atlas_drake_models/urdf/atlas.urdf`` or
     any URDF with the same joint and link names (for example Drake's
     ``package://drake_models/atlas/atlas_convex_hull.urdf`` when online). The ground
-    is the half-space z <= 0 with the given Coulomb friction. Adds the sole frames.
+    is the box of ``GROUND_SIZE`` under z = 0 with the given Coulomb friction. Adds the sole frames.
     Must be called before ``plant.Finalize()``.
     """
     parser = Parser(plant)
@@ -213,11 +213,19 @@ def add_atlas(
     return model
 
 
+#: The ground is a box this large whose top face is z = 0 [m] (a box rather than a
+#: HalfSpace: every shape pair then has distance queries, and Drake's deformable
+#: contact does not warn about rigid half-spaces).
+GROUND_SIZE = (40.0, 40.0, 1.0)
+
+
 def add_ground(plant: MultibodyPlant, static_friction: float, dynamic_friction: float) -> None:
-    """Registers the ground half-space z <= 0 (collision) and a thin slab (visual)."""
+    """Registers the ground (collision: a box with its top at z = 0) and a thin slab (visual)."""
     friction = CoulombFriction(static_friction, dynamic_friction)
     world = plant.world_body()
-    plant.RegisterCollisionGeometry(world, RigidTransform(), HalfSpace(), "ground", friction)
+    plant.RegisterCollisionGeometry(
+        world, RigidTransform([0, 0, -0.5 * GROUND_SIZE[2]]), Box(*GROUND_SIZE), "ground", friction
+    )
     plant.RegisterVisualGeometry(
         world, RigidTransform([0, 0, -0.005]), Box(20, 20, 0.01), "ground", [0.55, 0.6, 0.55, 1.0]
     )
