@@ -36,7 +36,6 @@ the centre of the sole's contact rectangle. Spatial vectors are Drake's
 ``[rotational; translational]``.
 """
 
-import math
 from enum import IntEnum
 
 import numpy as np
@@ -44,7 +43,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
-from scipy.linalg.blas import dgemm, dgemv, dsyrk
+from scipy.linalg.blas import dgemm, dgemv
 from scipy.linalg.lapack import dgesv, dposv
 from scipy.optimize import nnls
 
@@ -110,16 +109,34 @@ def friction_pyramid_wrenches(mu: float) -> np.ndarray:
 
 
 class ContactSolution:
-    """What one tick of the controller computed (the controller's cache entry)."""
+    """What one tick of the controller computed (the controller's cache entry).
+
+    Every array stored here belongs to this solution (none is a controller buffer), so
+    the solutions of several contexts stay apart.
+    """
 
     def __init__(self, num_joints: int):
         self.u = np.zeros(num_joints)  # actuation after clamping, actuator order [N m]
         self.u_raw = np.zeros(num_joints)  # before clamping [N m]
         self.stance = ()  # stance sides, in SIDES order
         self.beta = np.zeros(0)  # edge-force weights, stance feet in order [N]
-        self.residual = 0.0  # |G beta - tau_b| of the planned accelerations [N, N m]
         self.fit_error = np.zeros(6)  # G beta - tau_b when the NNLS was used
         self.solver = -1  # 0 closed form, 1 NNLS, 2 NNLS + re-projection, -1 no stance
+        # The closed form's dual solution y; its fit residual is -y. The tick does not
+        # need |y|, so ``residual`` computes it only when asked (for the diagnostics).
+        self.dual = None
+        self._residual = 0.0
+
+    @property
+    def residual(self) -> float:
+        """|G beta - tau_b| of the planned accelerations [N, N m]."""
+        if self.dual is not None:
+            return float(np.sqrt(self.dual @ self.dual))
+        return self._residual
+
+    @residual.setter
+    def residual(self, value: float) -> None:
+        self._residual, self.dual = float(value), None
 
     def wrenches(self, E: np.ndarray) -> dict:
         """F_S per side (6): implied contact wrench at So, in S; zero off stance."""
@@ -171,8 +188,8 @@ class ComputedTorqueController(LeafSystem):
         }
         self._qi, self._vi = model.q_index, model.v_index
         nv = plant.num_velocities()
-        self._n, self._nq = n, _ = len(model.joint_names), plant.num_positions()
-        self._qv_in_x = np.concatenate([self._qi, self._nq + self._vi])
+        self._n, self._nq = n, nq = len(model.joint_names), plant.num_positions()
+        self._qv_in_x = np.concatenate([self._qi, nq + self._vi])
         self._vj_from_actuator = self._vi - 6  # actuator order -> joint rows of v
         self._instances = [model.instance]
         self._vdot = np.zeros(nv)
@@ -180,50 +197,47 @@ class ComputedTorqueController(LeafSystem):
         self._base = np.setdiff1d(np.arange(nv), self._vi)
         if len(self._base) != 6 or not np.array_equal(self._base, np.arange(6)):
             raise ValueError("expected the floating base's 6 velocities first in v")
-        # P (nv - 6, n): actuator order -> v's joint order, P a = a[argsort(vj_from_actuator)].
+        # P (nv - 6, n) maps actuator order to v's joint order.
         P = np.zeros((nv - 6, n), order="F")
         P[self._vj_from_actuator, np.arange(n)] = 1.0
         self._P = P
-        # Per support mode, a = [Kp Kd] [e; e'] (the swing leg has its own gains), and
-        # P [Kp Kd], which gives a directly in v's joint order (F-ordered for BLAS).
+        # Per support mode, a* = [Kp Kd] [e; e'] (the swing leg has its own gains), and
+        # for the tick, in v's joint order: P a* = Gd [q_d; v_d] - Gx x, with
+        # Gd = P [Kp Kd] and Gx the same columns placed at the joints' q and v in x.
         swing = {SupportMode.DOUBLE: None, SupportMode.LEFT: "right", SupportMode.RIGHT: "left"}
-        self._gains_by_mode = {}
+        self._gains_by_mode, self._gd_by_mode, self._gx_by_mode = {}, {}, {}
         for mode, side in swing.items():
             kp, kd = model.gain_vector(config.gains, side)
             self._gains_by_mode[int(mode)] = np.hstack([np.diag(kp), np.diag(kd)])
         self._gains_by_mode[-1] = self._gains_by_mode[int(SupportMode.DOUBLE)]
-        self._gains_v_by_mode = {
-            mode: np.asfortranarray(P @ g) for mode, g in self._gains_by_mode.items()
-        }
+        for mode, gains in self._gains_by_mode.items():
+            self._gd_by_mode[mode] = np.asfortranarray(P @ gains)
+            self._gx_by_mode[mode] = gx = np.zeros((nv - 6, nq + nv), order="F")
+            gx[:, self._qv_in_x] = self._gd_by_mode[mode]
         self._limits = model.effort_limits * config.effort_limit_scale
         self._neg_limits = -self._limits
         self._E = friction_pyramid_wrenches(config.friction_pyramid_mu)
         self._k = k = self._E.shape[1]
-        E = np.asfortranarray(self._E)
-        self._E_F = E
-        # Double support: E2 = diag(E, E), so that E2^T [J_l; J_r] = [E^T J_l; E^T J_r]
-        # (2 k, nv) is the generalized force of unit edge forces, transposed (its first
-        # 6 columns are G^T: the base wrench of the edge forces). Written into a buffer
-        # with fixed views (F-ordered: column blocks are contiguous for BLAS).
-        self._E2 = np.zeros((12, 2 * k), order="F")
-        self._E2[:6, :k], self._E2[6:, k:] = E, E
-        self._J2 = np.zeros((12, nv), order="F")  # [J_l; J_r]
+        self._E_F = E = np.asfortranarray(self._E)
+        # Double support: JET = E2^T [J_l; J_r] = [E^T J_l; E^T J_r] (2 k, nv) is the
+        # transposed generalized force of unit edge forces; its first 6 columns are G^T
+        # (the edge forces' base wrench). E2 = [E2_l, E2_r] = diag(E, E) (its two row
+        # blocks), so JET = E2_l^T J_l + E2_r^T J_r with no stacked copy of J_l and J_r.
+        # The result lands in a buffer with fixed views (F order: contiguous columns).
+        self._E2_l = np.asfortranarray(np.hstack([E, np.zeros_like(E)]))
+        self._E2_r = np.asfortranarray(np.hstack([np.zeros_like(E), E]))
         self._JET2 = np.zeros((2 * k, nv), order="F")
         self._GT2, self._JEjT2 = self._JET2[:, :6], self._JET2[:, 6:]
-        self._GRT2 = np.zeros((2 * k, 6), order="F")  # R G^T
-        # The same (2 k, 6) arrays as (k, foot, 6) views, to scale each foot's rows by
-        # its weight r_foot in one broadcast multiplication by _w2 (1, 2, 1).
-        self._G3 = self._GT2.reshape((k, 2, 6), order="F")
-        self._GR3 = self._GRT2.reshape((k, 2, 6), order="F")
-        self._w2 = np.zeros((1, 2, 1))
+        self._GR2 = np.zeros((6, 2 * k), order="F")  # G R = [r_l G_l, r_r G_r]
+        self._GR2_l, self._GR2_r = self._GR2[:, :k], self._GR2[:, k:]
+        self._r_lr = (0.0, 0.0)  # r_i^-1 of the left and of the right foot's edges
         self._zero_JEjT = np.zeros((2 * k, nv - 6), order="F")  # no stance foot
         self._share_floor = config.share_floor
         self._inv_reg = 1.0 / config.force_regularization
         self._r_inv1 = np.full(k, (1.0 + config.share_floor) * self._inv_reg)
-        self._r_inv1_col = self._r_inv1[:, None]
         # Edge weights that put min_normal_force on a foot: the edges' z components
         # are 1 / sqrt(1 + mu^2) each.
-        f0 = config.min_normal_force * np.sqrt(1.0 + config.friction_pyramid_mu**2) / k
+        self._f0 = f0 = config.min_normal_force * np.sqrt(1.0 + config.friction_pyramid_mu**2) / k
         self._beta0 = np.full(2 * k, f0)
         self._beta0_1 = self._beta0[:k]
         self._eye6 = np.eye(6)
@@ -234,8 +248,7 @@ class ComputedTorqueController(LeafSystem):
         plant.SetPositions(self._context, q_nominal)
         self._m_diag = np.diag(plant.CalcMassMatrix(self._context))[self._vi].copy()
 
-        nx = plant.num_positions() + plant.num_velocities()
-        self._state_port = self.DeclareVectorInputPort(name="estimated_state", size=nx)
+        self._state_port = self.DeclareVectorInputPort(name="estimated_state", size=nq + nv)
         self._desired_port = self.DeclareVectorInputPort(name="desired_state", size=2 * n)
         self._accel_port = self.DeclareVectorInputPort(name="desired_acceleration", size=n)
         self._mode_port = self.DeclareVectorInputPort(name="support_mode", size=1)
@@ -258,114 +271,125 @@ class ComputedTorqueController(LeafSystem):
         )
 
     # ------------------------------------------------------------------ solve
-    # One tick costs mostly per-call overhead, not flops (6- to 36-element operands), so
-    # the hot path keeps the number of calls low: BLAS/LAPACK through scipy's wrappers
-    # with positional arguments (see _BLAS_SIGNATURES), fused y = alpha A x + beta y
-    # updates, preallocated buffers with fixed views, and no wrappers around Drake calls.
+    # Cost of a tick: with operands of 6 to 36 entries, the per-call overhead of each
+    # numpy operation (2-9 us here, most for ufuncs and reductions) outweighs its
+    # arithmetic, so the hot path keeps calls few and cheap: BLAS/LAPACK through scipy's
+    # f2py wrappers with positional arguments (keywords cost ~1 us a call; see
+    # _BLAS_ARGS), fused ``y = alpha op(A) x + beta y`` updates, F-ordered operands and
+    # preallocated buffers with fixed views (no hidden copies), ``tolist()`` and Python
+    # floats for scalars, and Drake calls made directly rather than through the
+    # ``_jacobian``/``_bias`` wrappers.
     def _calc_solution(self, context, value) -> None:
         sol = value.get_mutable_value()
         plant, ctx = self._plant, self._context
         x = self._state_port.Eval(context)
         plant.SetPositionsAndVelocities(ctx, x)
-        err = self._desired_port.Eval(context) - x[self._qv_in_x]  # [e; e'] actuator order
-        mode = int(self._mode_port.Eval(context)[0])
+        desired = self._desired_port.Eval(context)
+        mode = int(self._mode_port.EvalBasicVector(context).GetAtIndex(0))
         stance, frames = STANCE_SIDES[mode], self._stance_frames[mode]
-        # Js: J_V_WS_S (6, nv) of each stance sole; J: the same stacked (6 per foot, nv).
+        # Js: J_V_WS_S (6, nv) of each stance sole.
         jacobian, world = plant.CalcJacobianSpatialVelocity, self._world
-        Js = tuple(jacobian(ctx, _kV, f, _ZERO3, world, f) for f in frames)
-        if len(Js) == 2:
-            J = self._J2
-            J[:6], J[6:] = Js
+        if len(frames) == 2:
+            left, right = frames
+            Js = (
+                jacobian(ctx, _kV, left, _ZERO3, world, left),
+                jacobian(ctx, _kV, right, _ZERO3, world, right),
+            )
         else:
-            J = Js[0] if Js else None
+            Js = tuple(jacobian(ctx, _kV, f, _ZERO3, world, f) for f in frames)
 
         if self._pd_gravity:
             tau = -plant.CalcGravityGeneralizedForces(ctx)
         else:
-            # a* = P [Kp Kd] [e; e'] (+ P q''_d) straight into the joint rows of v'.
-            vj = self._vdot_joints
-            dgemv(1.0, self._gains_v_by_mode[mode], err, 0.0, vj, 0, 1, 0, 1, 0, 1)
-            if self._accel_port.HasValue(context):
-                dgemv(1.0, self._P, self._accel_port.Eval(context), 1.0, vj, 0, 1, 0, 1, 0, 1)
-            vdot = self._consistent_acceleration(Js, frames)
+            vdot = self._consistent_acceleration(context, x, desired, mode, Js, frames)
             plant.CalcForceElementsContribution(ctx, self._forces)
             tau = plant.CalcInverseDynamics(ctx, vdot, self._forces)
 
-        JEjT = self._distribute(tau[:6], J, stance, sol)  # joint columns of beta's J^T E
+        JEjT = self._distribute(tau[:6], Js, stance, sol)  # joint columns of [E^T J_S]
         if sol.solver == 1 and sol.residual > self._tolerance:
-            tau = self._reproject(tau, J, sol)
-        # u = tau_j - sum_feet J_S,j^T F_S (tau is ours to overwrite), in actuator order.
+            tau = self._reproject(tau, Js, sol)
+        # u = tau_j - sum_feet J_S,j^T F_S (overwriting our tau), in actuator order.
         u = dgemv(-1.0, JEjT, sol.beta, 1.0, tau[6:], 0, 1, 0, 1, 1, 1)[self._vj_from_actuator]
         if self._pd_gravity:
+            err = desired - x[self._qv_in_x]  # [e; e'] actuator order
             u += self._m_diag * (self._gains_by_mode[mode] @ err)
         sol.u_raw = u
         np.minimum(np.maximum(u, self._neg_limits), self._limits, out=sol.u)
 
     def _jacobian(self, frame, frame_A=None) -> np.ndarray:
-        """J_V_AS_S (6, nv): spatial velocity Jacobian of So in frame_A (default W), in S."""
+        """J_V_AS_S (6, nv): spatial velocity Jacobian of So in frame_A (default W), in S.
+
+        (Not on the tick's path, which calls Drake directly.)"""
         return self._plant.CalcJacobianSpatialVelocity(
             self._context, _kV, frame, _ZERO3, frame_A or self._world, frame
         )
 
     def _bias(self, frame, frame_A=None) -> np.ndarray:
-        """J'_S v (6): spatial acceleration bias of So in frame_A (default W), in S."""
+        """J'_S v (6): spatial acceleration bias of So in frame_A (default W), in S.
+
+        (Not on the tick's path, which calls Drake directly.)"""
         return self._plant.CalcBiasSpatialAcceleration(
             self._context, _kV, frame, _ZERO3, frame_A or self._world, frame
         ).get_coeffs()
 
-    def _consistent_acceleration(self, Js, frames) -> np.ndarray:
-        """v' (nv): joints as close to a* (already in the joint rows of ``_vdot``) as the
-        stance constraints allow; Js: the stance soles' Jacobians, frames: their frames.
+    def _consistent_acceleration(self, context, x, desired, mode, Js, frames) -> np.ndarray:
+        """v' (nv): joints as close to a* as the stance constraints allow; Js: the
+        stance soles' Jacobians, frames: their frames.
 
         Double support: the left sole must not accelerate relative to the right
         sole, ``J_rel v' + J'_rel v = 0``; J_rel has no base columns, so this is a
         constraint ``A v'_j = b`` on the joints alone, met by the least-squares
         (minimum-norm) correction of a_star. Then the base acceleration keeps the
         (last) stance sole still in the world: a 6x6 solve.
-
-        (The Drake calls are made directly, not through ``_jacobian``/``_bias``: the
-        wrappers' Python overhead was a tenth of the tick.)
         """
-        vdot = self._vdot
-        if not frames:
-            self._vdot_base[:] = 0.0
-            return vdot
         plant, ctx = self._plant, self._context
+        # The Drake calls first, those of a kind back to back (cheaper than interleaved).
         bias = plant.CalcBiasSpatialAcceleration
-        vj = self._vdot_joints  # a*
         if len(frames) == 2:
             left, right = frames
             A = plant.CalcJacobianSpatialVelocity(ctx, _kV, left, _ZERO3, right, left)[:, 6:]
-            r = bias(ctx, _kV, left, _ZERO3, right, left).get_coeffs()
-            r = dgemv(1.0, A, vj, 1.0, r, 0, 1, 0, 1, 0, 1)  # J'_rel v + A a*
-            # vj -= A^T (A A^T)^-1 r; dsyrk fills the upper triangle, which dposv reads.
-            y = dposv(dsyrk(1.0, A), r, 0, 1, 1)[1]
-            dgemv(-1.0, A, y, 1.0, vj, 0, 1, 0, 1, 1, 1)
-        last, J1 = frames[-1], Js[-1]
-        rhs = bias(ctx, _kV, last, _ZERO3, self._world, last).get_coeffs()
-        rhs = dgemv(-1.0, J1[:, 6:], vj, -1.0, rhs, 0, 1, 0, 1, 0, 1)  # -(J'_S v + J_S,j v'_j)
-        self._vdot_base[:] = dgesv(J1[:, :6], rhs, 0, 1)[2]
-        return vdot
+            r = bias(ctx, _kV, left, _ZERO3, right, left).get_coeffs()  # J'_rel v
+        if frames:
+            last = frames[-1]
+            rhs = bias(ctx, _kV, last, _ZERO3, self._world, last).get_coeffs()  # J'_S v
 
-    def _reproject(self, tau, J, sol: ContactSolution) -> np.ndarray:
+        # a* = P [Kp Kd] ([q_d; v_d] - [q; v]) (+ P q''_d), in the joint rows of v'.
+        vj = self._vdot_joints
+        dgemv(1.0, self._gd_by_mode[mode], desired, 0.0, vj, 0, 1, 0, 1, 0, 1)
+        dgemv(-1.0, self._gx_by_mode[mode], x, 1.0, vj, 0, 1, 0, 1, 0, 1)
+        if self._accel_port.HasValue(context):
+            dgemv(1.0, self._P, self._accel_port.Eval(context), 1.0, vj, 0, 1, 0, 1, 0, 1)
+        if not frames:
+            self._vdot_base[:] = 0.0
+            return self._vdot
+        if len(frames) == 2:
+            r = dgemv(1.0, A, vj, 1.0, r, 0, 1, 0, 1, 0, 1)  # A a* + J'_rel v
+            y = dposv(dgemm(1.0, A, A, 0.0, None, 0, 1, 0), r, 0, 1, 1)[1]  # (A A^T)^-1 r
+            dgemv(-1.0, A, y, 1.0, vj, 0, 1, 0, 1, 1, 1)  # vj -= A^T y
+        J1 = Js[-1]
+        rhs = dgemv(-1.0, J1[:, 6:], vj, -1.0, rhs, 0, 1, 0, 1, 0, 1)  # -(J'_S v + J_S,j vj)
+        self._vdot_base[:] = dgesv(J1[:, :6], rhs, 0, 1)[2]
+        return self._vdot
+
+    def _reproject(self, tau, Js, sol: ContactSolution) -> np.ndarray:
         """tau_id for the accelerations closest to the planned ones that the feasible
         contact wrench can give: ``dv = argmin |dv|`` with ``J_S dv = 0`` (soles stay
         still) and ``M_b dv = G beta - tau_b`` (base rows met by the contacts); the
         inverse dynamics is linear in v', so ``tau' = tau + M dv``."""
         M = self._plant.CalcMassMatrix(self._context)
-        C = np.vstack([J, M[:6]])
+        C = np.vstack([*Js, M[:6]])
         r = np.zeros(C.shape[0])
         r[-6:] = sol.fit_error
         dv = C.T @ dposv(C @ C.T, r)[1]
         sol.solver = 2
         return tau + M @ dv
 
-    def _distribute(self, tau_b, J, stance, sol: ContactSolution) -> np.ndarray:
+    def _distribute(self, tau_b, Js, stance, sol: ContactSolution) -> np.ndarray:
         """Contact wrenches that give the base rows tau_b (see the module docstring);
-        J: the stance Jacobians stacked (6 rows per foot).
+        Js: the stance soles' Jacobians.
 
         Fills ``sol`` (stance, beta, residual, solver) and returns the joint columns
-        (v order) of ``[E^T J_1; E^T J_2]`` (F-ordered), so that the joint rows of
+        (v order, F-ordered) of ``[E^T J_1; E^T J_2]``: the joint rows of
         sum_feet J_S^T F_S are its transpose times beta.
         """
         sol.stance = stance
@@ -374,51 +398,59 @@ class ComputedTorqueController(LeafSystem):
             sol.beta = np.zeros(2 * self._k)
             sol.residual, sol.solver = float(np.sqrt(tau_b @ tau_b)), -1
             return self._zero_JEjT
+        E = self._E_F
         if n_feet == 2:
-            dgemm(1.0, self._E2, J, 0.0, self._JET2, 1, 0, 1)
-            GT, JEjT, GRT, beta0 = self._GT2, self._JEjT2, self._GRT2, self._beta0
+            J_l, J_r = Js
+            dgemm(1.0, self._E2_l, J_l, 0.0, self._JET2, 1, 0, 1)
+            dgemm(1.0, self._E2_r, J_r, 1.0, self._JET2, 1, 0, 1)
+            GT, JEjT, GR, beta0 = self._GT2, self._JEjT2, self._GR2, self._beta0
             share = self._left_share()
-            w = self._w2  # r_i of the left and the right foot's edges
-            w[0, 0, 0] = (share + self._share_floor) * self._inv_reg
-            w[0, 1, 0] = (1.0 - share + self._share_floor) * self._inv_reg
-            np.multiply(self._G3, w, out=self._GR3)  # GRT = R G^T
+            r_l = (share + self._share_floor) * self._inv_reg
+            r_r = (1.0 - share + self._share_floor) * self._inv_reg
+            self._r_lr = r_l, r_r
+            # G R = [r_l J_l,b^T E, r_r J_r,b^T E], straight into its column blocks.
+            dgemm(r_l, J_l[:, :6], E, 0.0, self._GR2_l, 1, 0, 1)
+            dgemm(r_r, J_r[:, :6], E, 0.0, self._GR2_r, 1, 0, 1)
         else:
-            JET = dgemm(1.0, self._E_F, J, 0.0, None, 1, 0, 0)
+            (J_s,) = Js
+            JET = dgemm(1.0, E, J_s, 0.0, None, 1, 0, 0)
             GT, JEjT, beta0 = JET[:, :6], JET[:, 6:], self._beta0_1
-            GRT = GT * self._r_inv1_col
+            GR = dgemm(self._r_inv1[0], J_s[:, :6], E, 0.0, None, 1, 0, 0)
         # beta = beta0 + beta', beta' >= 0: beta0 gives each stance foot the minimum
         # normal force, so a foot that stands is always pressed onto the ground.
         tau_fit = dgemv(-1.0, GT, beta0, 1.0, tau_b, 0, 1, 0, 1, 1, 0)  # tau_b - G beta0
-        K = dgemm(1.0, GRT, GT, 1.0, self._eye6, 1, 0, 0)  # G R G^T + I
-        y = dposv(K, tau_fit, 0, 1, 0)[1]  # tau_fit is kept for the NNLS
-        beta = dgemv(1.0, GRT, y)  # R G^T y
-        if np.minimum.reduce(beta) >= 0.0:  # beta.min() without its Python wrapper
+        K = dgemm(1.0, GR, GT, 1.0, self._eye6, 0, 0, 0)  # G R G^T + I
+        y = dposv(K, tau_fit, 0, 1, 0)[1]  # (tau_fit is kept for the NNLS)
+        beta = dgemv(1.0, GR, y, 1.0, beta0, 0, 1, 0, 1, 1, 0)  # beta0 + R G^T y
+        # beta' >= 0 is beta >= beta0 = f0 (where a beta' in (-1e-16, 0) N rounds to f0,
+        # the NNLS would give beta' = 0 as well). On a list: cheaper than beta.min().
+        if min(beta.tolist()) >= self._f0:
             # The unconstrained minimiser is feasible, so it is the solution; its
             # fit residual G beta' - tau_fit equals -y.
-            sol.solver, sol.residual = 0, math.sqrt(y.dot(y))
+            sol.solver, sol.dual = 0, y
         else:
-            G = GT.T
-            r_inv = self._weights(n_feet)
+            G, r_inv = GT.T, self._edge_weights(n_feet)
             A = np.vstack([G, np.diag(1.0 / np.sqrt(r_inv))])
             beta = nnls(A, np.concatenate([tau_fit, np.zeros(len(beta))]), maxiter=500)[0]
             sol.fit_error = G @ beta - tau_fit
             sol.solver, sol.residual = 1, float(np.sqrt(sol.fit_error @ sol.fit_error))
-        beta += beta0
+            beta += beta0
         sol.beta = beta
         return JEjT
 
-    def _weights(self, n_feet: int) -> np.ndarray:
-        """r_i^-1 of the edges of this tick (after ``_distribute`` set the share)."""
+    def _edge_weights(self, n_feet: int) -> np.ndarray:
+        """r_i^-1 of each edge of this tick's stance feet (after ``_distribute`` set them)."""
         if n_feet == 1:
             return self._r_inv1
-        return np.repeat(self._w2.ravel(), self._k)
+        return np.repeat(self._r_lr, self._k)
 
     def _left_share(self) -> float:
         """The left foot's load share: where the CoM lies from the right sole centre (0)
         to the left one (1), clipped to [0, 1]."""
-        ctx = self._context
-        xl, yl, _ = self._sole_frames["left"].CalcPoseInWorld(ctx).translation().tolist()
-        xr, yr, _ = self._sole_frames["right"].CalcPoseInWorld(ctx).translation().tolist()
+        ctx, world = self._context, self._world
+        points = self._plant.CalcPointsPositions  # p_WSo (3, 1): cheaper than the pose
+        (xl,), (yl,), _ = points(ctx, self._sole_frames["left"], _ZERO3, world).tolist()
+        (xr,), (yr,), _ = points(ctx, self._sole_frames["right"], _ZERO3, world).tolist()
         cx, cy, _ = self._plant.CalcCenterOfMassPositionInWorld(ctx, self._instances).tolist()
         dx, dy = xl - xr, yl - yr
         t = ((cx - xr) * dx + (cy - yr) * dy) / (dx * dx + dy * dy)

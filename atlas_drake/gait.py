@@ -208,9 +208,9 @@ class GaitPlanner(LeafSystem):
         # The joints the action maps move (legs and back), whose limits an action checks.
         self._moved = np.concatenate([model.leg("left"), model.leg("right"), model.groups["back"]])
         self._map = (
-            ComJacobianMap(self._solver, self._pelvis_z, config.com_increment)
+            ComJacobianMap(self._solver, self._pelvis_z)
             if config.action_map == "com_jacobian"
-            else ThesisMap(plant, model, q_nominal, self._solver, config.com_increment)
+            else ThesisMap(plant, model, q_nominal, self._solver)
         )
         self.episodes: list[EpisodeLog] = []  # every finished episode, in order
         self.phase_log: list[dict] = []  # every phase change: time, phase, goal, sole poses
@@ -348,8 +348,12 @@ class GaitPlanner(LeafSystem):
             self._stop(plan, t, "the CoM shift did not reach its goal in time")
 
     def _converge_tick(self, plan: _Plan, t: float, q_meas: np.ndarray):
+        """Wait until the measured CoM is in the goal region, or has caught up with the
+        commanded CoM (which is in it) to a quarter of the goal tolerance."""
         com = com_position(self._plant, self._context, self._model)
-        if geometry.in_goal_region(self._goal_point(plan), com, self._safety.goal_tolerance):
+        tol = self._safety.goal_tolerance
+        caught_up = np.linalg.norm(com[:2] - self._commanded_com(plan.q_cmd)[:2]) <= 0.25 * tol
+        if caught_up or geometry.in_goal_region(self._goal_point(plan), com, tol):
             if plan.goal_kind == "both":
                 plan.phase, plan.phase_start = GaitPhase.STAND, t
             else:
@@ -466,7 +470,8 @@ class GaitPlanner(LeafSystem):
                 punished = True
             elif macro.ticks_left > 0 and not self._in_goal(plan, plan.q_cmd):
                 q_new = self._map.apply(
-                    plan.q_cmd, macro.action, stance, self._context, self._plant, self._model
+                    plan.q_cmd, macro.action, stance, self._context, self._plant, self._model,
+                    self._increment(stance),
                 )
                 if self._reachable(q_new, stance):
                     self._keep_swing_offset(plan, q_new, stance)
@@ -502,10 +507,18 @@ class GaitPlanner(LeafSystem):
         return False
 
     def _start_action(self, plan: _Plan, state: int, action: int, reverse: bool = False):
-        ticks = max(1, int(round(self._config.action_unit / self._config.com_increment)))
+        cfg = self._config
+        ticks = max(1, int(round(cfg.action_unit / cfg.com_increment)))
+        if plan.mode != SupportMode.DOUBLE:
+            ticks = max(1, int(round(cfg.single_action_unit / cfg.single_com_increment)))
         plan.pending = _Macro(state, int(action), ticks, plan.q_cmd, reverse)
         plan.action = int(action)
         plan.episode_steps += int(not reverse)
+
+    def _increment(self, stance) -> float:
+        """CoM displacement of one tick of an action [m]."""
+        cfg = self._config
+        return cfg.com_increment if len(stance) == 2 else cfg.single_com_increment
 
     def _keep_swing_offset(self, plan: _Plan, q_new: np.ndarray, stance):
         """In single support, keep what the map did to the swing leg on top of its path."""
@@ -586,12 +599,13 @@ def _pelvis_height(plant, model, q) -> float:
 class ComJacobianMap:
     """Action -> the constrained CoM-Jacobian step (see the module docstring)."""
 
-    def __init__(self, solver: PostureSolver, pelvis_z: float, increment: float):
-        self._solver, self._pelvis_z, self.increment = solver, pelvis_z, increment
+    def __init__(self, solver: PostureSolver, pelvis_z: float):
+        self._solver, self._pelvis_z = solver, pelvis_z
 
-    def apply(self, q_cmd, action, stance, context, plant, model) -> np.ndarray:
+    def apply(self, q_cmd, action, stance, context, plant, model, increment) -> np.ndarray:
+        """q_cmd moved so the CoM goes ``increment`` [m] along the action's direction."""
         soles = sole_poses(plant, context, model, stance)
-        dp = self.increment * np.asarray(ACTION_DISPLACEMENTS[action], dtype=float)
+        dp = increment * np.asarray(ACTION_DISPLACEMENTS[action], dtype=float)
         tasks = PostureTasks(soles, None, pelvis_z=self._pelvis_z)
         return self._solver.com_step(q_cmd, tasks, dp, free_legs=stance)
 
@@ -599,7 +613,7 @@ class ComJacobianMap:
 class ThesisMap:
     """Action -> joint-set increments of the thesis (see the module docstring)."""
 
-    def __init__(self, plant, model: AtlasModel, q_nominal, solver: PostureSolver, increment):
+    def __init__(self, plant, model: AtlasModel, q_nominal, solver: PostureSolver):
         self._model, self._solver = model, solver
         n = len(model.joint_names)
 
@@ -611,8 +625,8 @@ class ThesisMap:
 
         roll_both = vec([("l_leg_hpx", 1), ("r_leg_hpx", 1), ("l_leg_akx", -1), ("r_leg_akx", -1)])
         pitch_torso = vec([("back_bky", 1)])
-        self._double = (self._scaled(plant, q_nominal, pitch_torso, 0, increment),
-                        self._scaled(plant, q_nominal, roll_both, 1, increment))
+        self._double = (self._scaled(plant, q_nominal, pitch_torso, 0),
+                        self._scaled(plant, q_nominal, roll_both, 1))
         self._single = {}
         for stance in SIDES:
             swing = "left" if stance == "right" else "right"
@@ -621,14 +635,14 @@ class ThesisMap:
                            (f"{pw}_leg_hpx", 1), (f"{pw}_leg_akx", -1)])
             sagittal = vec([(f"{ps}_leg_hpy", 1), (f"{ps}_leg_aky", -1), (f"{pw}_leg_hpy", 1)])
             self._single[stance] = (
-                self._scaled(plant, q_nominal, sagittal, 0, increment, stance),
-                self._scaled(plant, q_nominal, frontal, 1, increment, stance),
+                self._scaled(plant, q_nominal, sagittal, 0, stance),
+                self._scaled(plant, q_nominal, frontal, 1, stance),
             )
         self._lower, self._upper = model.position_lower + 0.02, model.position_upper - 0.02
 
-    def _scaled(self, plant, q_nominal, d, axis, increment, stance="right"):
-        """d scaled so one increment moves the CoM by ``increment`` along +axis (FK with
-        the stance sole kept where it is: it is the body that moves over the feet)."""
+    def _scaled(self, plant, q_nominal, d, axis, stance="right"):
+        """d scaled so it moves the CoM by 1 m per unit along +axis, to first order (FK
+        with the stance sole kept where it is: it is the body that moves over the feet)."""
         model = self._model
         ctx = plant.CreateDefaultContext()
         plant.SetPositions(ctx, q_nominal)
@@ -642,10 +656,12 @@ class ThesisMap:
             plant.SetPositions(ctx, q)
             coms.append(com_position(plant, ctx, model)[axis])
         lever = (coms[1] - coms[0]) / (2 * h)
-        return d * increment / lever
+        return d / lever
 
-    def apply(self, q_cmd, action, stance, context, plant, model) -> np.ndarray:
+    def apply(self, q_cmd, action, stance, context, plant, model, increment) -> np.ndarray:
+        """q_cmd with the joint sets moved for a CoM displacement ``increment`` [m]."""
         dx, dy = ACTION_DISPLACEMENTS[action]
+        dx, dy = dx * increment, dy * increment
         sets = self._double if len(stance) == 2 else self._single[stance[0]]
         q = np.array(q_cmd)
         joints = q[model.q_index] + dx * sets[0] + dy * sets[1]

@@ -123,6 +123,8 @@ class GaitConfig:
     step_length: float = 0.12  # landing sole centre ahead of the stance sole centre [m]
     action_unit: float = 0.02  # CoM displacement of one action: one unit of the grid world [m]
     com_increment: float = 0.001  # part of an action executed per planner tick [m]
+    single_action_unit: float = 0.01  # the same in single support (a sole, not two) [m]
+    single_com_increment: float = 0.0002  # the same in single support [m]
     planner_period: float = 0.01  # one agent decision per period (100 Hz) [s]
     smoother_natural_frequency: float = 10.0  # w of the target smoother [rad/s]
     settle_duration: float = 0.5  # hold at the start before the first shift [s]
@@ -194,6 +196,7 @@ class Scenario:
         _check(g.steps >= 0, "gait.steps must be >= 0")
         _check(g.action_map in ACTION_MAPS, f"gait.action_map must be one of {ACTION_MAPS}")
         for name in ("step_length", "com_increment", "planner_period", "swing_duration",
+                     "action_unit", "single_action_unit", "single_com_increment",
                      "smoother_natural_frequency", "touchdown_force", "probe_duration"):
             _check(getattr(g, name) > 0, f"gait.{name} must be > 0")
         _check(self.stand_duration > 0, "stand_duration must be > 0")

@@ -130,10 +130,12 @@ def walk(
     wall = time.perf_counter() - start
     monitor.finish()
     context = simulator.get_context()
+    station.diagram.ForcedPublish(context)  # log the final instant too (a fall, Ctrl-C)
 
     trace = _trace(station, context, planner, safety, scenario, pretrain)
     summary = summarize(trace, scenario, wall, pretrain_wall, station, planner, context)
     summary["interrupted"] = interrupted
+    summary["fell"] = summary["fell"] or monitor.reason.startswith("fell")
     summary["end_reason"] = (
         "interrupted" if interrupted else monitor.reason or "reached the time budget"
     )
