@@ -68,6 +68,18 @@ STANCE_SIDES = {
 _kV = JacobianWrtVariable.kV
 _ZERO3 = np.zeros(3)
 
+# BLAS/LAPACK calling convention of the controller's tick. Its linear algebra goes
+# through scipy's f2py wrappers with positional arguments only (parsing keywords costs
+# about 1 us a call on the development machine, as much as a 6x30 product):
+#   dgemv(alpha, a, x, beta, y, offx, incx, offy, incy, trans, overwrite_y)
+#       = alpha op(a) x + beta y, op(a) = a^T if trans; written into y if overwrite_y
+#   dgemm(alpha, a, b, beta, c, trans_a, trans_b, overwrite_c)
+#       = alpha op(a) op(b) + beta c (c None: zero); written into c if overwrite_c
+#   dposv(a, b, lower, overwrite_a, overwrite_b)[1] = a^-1 b, a SPD (its upper triangle)
+#   dgesv(a, b, overwrite_a, overwrite_b)[2] = a^-1 b
+# Matrix operands are F-ordered (as Drake returns its Jacobians) so that the wrappers
+# copy nothing, and results are written in place only into contiguous buffers.
+
 #: Entries of one foot's block of the ``diagnostics`` output.
 FOOT_DIAGNOSTICS = (
     "tau_x", "tau_y", "tau_z",  # implied contact torque about So, in S [N m]
@@ -161,7 +173,7 @@ class ComputedTorqueController(LeafSystem):
     Output ports:
     - ``actuation`` (30): joint torques in actuator order [N m], for the plant's
       actuation input.
-    - ``diagnostics`` (26): ``DIAGNOSTIC_NAMES``: per foot the implied contact wrench
+    - ``diagnostics`` (28): ``DIAGNOSTIC_NAMES``: per foot the implied contact wrench
       at the sole centre in the sole frame, its CoP, margins and feasibility; then the
       fit residual, overall feasibility, solver used and clamp count.
     """
@@ -188,7 +200,8 @@ class ComputedTorqueController(LeafSystem):
         }
         self._qi, self._vi = model.q_index, model.v_index
         nv = plant.num_velocities()
-        self._n, self._nq = n, nq = len(model.joint_names), plant.num_positions()
+        n, nq = len(model.joint_names), plant.num_positions()
+        self._n, self._nq = n, nq
         self._qv_in_x = np.concatenate([self._qi, nq + self._vi])
         self._vj_from_actuator = self._vi - 6  # actuator order -> joint rows of v
         self._instances = [model.instance]
@@ -274,8 +287,8 @@ class ComputedTorqueController(LeafSystem):
     # Cost of a tick: with operands of 6 to 36 entries, the per-call overhead of each
     # numpy operation (2-9 us here, most for ufuncs and reductions) outweighs its
     # arithmetic, so the hot path keeps calls few and cheap: BLAS/LAPACK through scipy's
-    # f2py wrappers with positional arguments (keywords cost ~1 us a call; see
-    # _BLAS_ARGS), fused ``y = alpha op(A) x + beta y`` updates, F-ordered operands and
+    # f2py wrappers with positional arguments (the calling convention at the top of
+    # the module), fused ``y = alpha op(A) x + beta y`` updates, F-ordered operands and
     # preallocated buffers with fixed views (no hidden copies), ``tolist()`` and Python
     # floats for scalars, and Drake calls made directly rather than through the
     # ``_jacobian``/``_bias`` wrappers.
@@ -463,7 +476,7 @@ class ComputedTorqueController(LeafSystem):
     def _calc_diagnostics(self, context, output) -> None:
         sol = self._solution.Eval(context)
         output.SetFromVector(
-            diagnostics_vector(sol, self._E, self._mu, self._config.feasibility_tolerance, self._limits)
+            diagnostics_vector(sol, self._E, self._mu, self._tolerance, self._limits)
         )
 
 

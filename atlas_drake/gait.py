@@ -8,8 +8,9 @@ Phases (``GaitPhase``), at ``GaitConfig.planner_period``:
 3. CONVERGE: the *commanded* CoM reached the goal; wait until the *measured* CoM is
    within the goal tolerance too (the body lags its targets).
 4. SWING (single support on the goal foot): the swing leg follows the computed path
-   (``kinematics.swing_joint_path``: lift, forward so the landing sole ends
-   ``step_length`` ahead of the stance sole, lower, then probe down); whenever the
+   (``kinematics.SwingSolePath``, in the world frame: lift, forward so the landing
+   sole ends ``step_length`` ahead of the stance sole, lower, then probe down; the
+   swing leg's joints are solved for it each tick); whenever the
    commanded CoM leaves the stance sole's goal region (the swing leg's mass moves it)
    agent ``single_left`` / ``single_right`` acts to bring it back. Touch-down is
    confirmed by the swing foot's contact force.
@@ -51,7 +52,7 @@ learn online across the whole simulation. The phase machine lives in the Context
 """
 
 import copy
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
@@ -61,7 +62,15 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from atlas_drake import safety as geometry
 from atlas_drake.control import SupportMode
-from atlas_drake.kinematics import PostureSolver, PostureTasks, SwingPlan, sole_poses, swing_joint_path
+from atlas_drake.kinematics import (
+    PostureSolver,
+    PostureTasks,
+    SwingPlan,
+    SwingSolePath,
+    place_on_sole,
+    sole_poses,
+    swing_leg_ik,
+)
 from atlas_drake.learning import (
     ACTION_DISPLACEMENTS,
     GOAL,
@@ -158,7 +167,6 @@ class _Plan:
     vetoes: int = 0
     penalties: int = 0
     swing_motion: object = None
-    swing_offset: np.ndarray = field(default_factory=lambda: np.zeros(30))
     reanchor: object = None
     swing_force: float = 0.0
     message: str = ""
@@ -368,11 +376,10 @@ class GaitPlanner(LeafSystem):
         soles = sole_poses(self._plant, self._context, self._model)
         land = soles[swing].translation().copy()
         land[0] = soles[stance].translation()[0] + self._config.step_length
-        plan.swing_motion = swing_joint_path(
-            self._solver, self._model, plan.q_cmd, soles[stance], stance, land,
-            self._swing_plan, t,
-        )
-        plan.swing_offset = np.zeros(len(plan.v_cmd))
+        plan.q_cmd = place_on_sole(self._solver, plan.q_cmd, stance, soles[stance])
+        self._plant.SetPositions(self._fk_ctx, plan.q_cmd)
+        X_start = self._model.sole_frame(self._plant, swing).CalcPoseInWorld(self._fk_ctx)
+        plan.swing_motion = SwingSolePath(X_start, land, self._swing_plan, t)
         plan.mode = SupportMode.LEFT if stance == "left" else SupportMode.RIGHT
         plan.phase, plan.phase_start = GaitPhase.SWING, t
         plan.agent, plan.pending = None, None
@@ -381,12 +388,13 @@ class GaitPlanner(LeafSystem):
         stance = plan.goal_kind
         swing = "left" if stance == "right" else "right"
         leg = self._model.leg(swing)
-        q_path, v_path, _ = plan.swing_motion.eval(t)
-        q_cmd = plan.q_cmd.copy()
-        q_cmd[self._model.q_index[leg]] = q_path[leg] + plan.swing_offset[leg]
+        # The swing sole follows its world path whatever the agent does to the body:
+        # the swing leg's joints are solved each tick for the commanded body.
+        q_before = plan.q_cmd[self._model.q_index[leg]].copy()
+        q_cmd = self._place_base(plan.q_cmd, (stance,))
+        plan.q_cmd = swing_leg_ik(self._solver, q_cmd, swing, plan.swing_motion.pose(t))
         plan.v_cmd = np.zeros_like(plan.v_cmd)
-        plan.v_cmd[leg] = v_path[leg]
-        plan.q_cmd = self._place_base(q_cmd, (stance,))
+        plan.v_cmd[leg] = (plan.q_cmd[self._model.q_index[leg]] - q_before) / self._config.planner_period
         forces = foot_normal_forces(self._plant, self._contact_port.Eval(context), self._model)
         plan.swing_force = forces[swing]
         agent_name = f"single_{stance}"
@@ -474,7 +482,6 @@ class GaitPlanner(LeafSystem):
                     self._increment(stance),
                 )
                 if self._reachable(q_new, stance):
-                    self._keep_swing_offset(plan, q_new, stance)
                     macro.q_last_approved, plan.q_cmd = plan.q_cmd, q_new
                     macro.ticks_left -= 1
                     if macro.ticks_left > 0 and not self._in_goal(plan, plan.q_cmd):
@@ -519,13 +526,6 @@ class GaitPlanner(LeafSystem):
         """CoM displacement of one tick of an action [m]."""
         cfg = self._config
         return cfg.com_increment if len(stance) == 2 else cfg.single_com_increment
-
-    def _keep_swing_offset(self, plan: _Plan, q_new: np.ndarray, stance):
-        """In single support, keep what the map did to the swing leg on top of its path."""
-        if len(stance) == 1:
-            swing = self._model.leg("left" if stance[0] == "right" else "right")
-            qi = self._model.q_index[swing]
-            plan.swing_offset[swing] += q_new[qi] - plan.q_cmd[qi]
 
     def _reachable(self, q_new: np.ndarray, stance) -> bool:
         """Whether a commanded configuration is within the joint limits, keeps the knees
@@ -574,8 +574,8 @@ class GaitPlanner(LeafSystem):
     def _place_base(self, q: np.ndarray, stance) -> np.ndarray:
         """q with its base moved so the (last) stance sole is where it measures now."""
         side = stance[-1]
-        soles = sole_poses(self._plant, self._context, self._model, (side,))
-        return self._solver.solve(q, PostureTasks(soles, upright=False), free_legs=())
+        X_WS = sole_poses(self._plant, self._context, self._model, (side,))[side]
+        return place_on_sole(self._solver, q, side, X_WS)
 
     def _stop(self, plan: _Plan, t: float, message: str):
         if plan.agent is not None:

@@ -204,6 +204,42 @@ class SwingPlan:
     samples: int = 61  # IK samples along the path
 
 
+class SwingSolePath:
+    """Where the swing sole centre must be at time t, in the world frame.
+
+    ``motion.swing_path`` from ``p_start`` to the landing point (z = -landing_depth)
+    over ``plan.duration``, then a straight probe down by ``plan.probe_depth`` over
+    ``plan.probe_duration`` (touch-down is found by contact force even where the floor
+    is lower than expected). The sole keeps its start orientation ``R_WS``.
+    """
+
+    def __init__(self, X_WS_start: RigidTransform, p_W_land, plan: SwingPlan, t0: float):
+        self.R_WS = X_WS_start.rotation()
+        self.p_start = X_WS_start.translation().copy()
+        self.p_end = np.array([p_W_land[0], p_W_land[1], -plan.landing_depth])
+        self.plan, self.t0 = plan, float(t0)
+        self.end_time = self.t0 + plan.duration + plan.probe_duration
+
+    def pose(self, t: float) -> RigidTransform:
+        plan, tau = self.plan, t - self.t0
+        if tau <= plan.duration:
+            p = swing_path(self.p_start, self.p_end, plan.lift_height, max(tau, 0.0) / plan.duration)
+        else:
+            s = min((tau - plan.duration) / plan.probe_duration, 1.0)
+            p = self.p_end - np.array([0.0, 0.0, plan.probe_depth * s])
+        return RigidTransform(self.R_WS, p)
+
+
+def place_on_sole(solver: PostureSolver, q: np.ndarray, side: str, X_WS: RigidTransform):
+    """q with its floating base moved so that sole ``side`` is at X_WS."""
+    return solver.solve(q, PostureTasks({side: X_WS}, upright=False), free_legs=())
+
+
+def swing_leg_ik(solver: PostureSolver, q: np.ndarray, swing: str, X_WS: RigidTransform):
+    """q with the swing leg's six joints moved so its sole is at X_WS (body fixed)."""
+    return solver.solve(q, PostureTasks({swing: X_WS}), free_legs=(swing,), free_base=False)
+
+
 def swing_joint_path(
     solver: PostureSolver,
     model: AtlasModel,
@@ -214,36 +250,26 @@ def swing_joint_path(
     plan: SwingPlan,
     t0: float,
 ) -> JointPath:
-    """Joint path that moves the swing leg alone along the swing path, then probes down.
+    """Joint path that moves the swing leg alone along a ``SwingSolePath``.
 
     The body (stance leg, pelvis, torso, arms) keeps its targets ``q_body`` (plant
     positions), with the base placed so the stance sole is at ``X_WS_stance``: moving
     the stance leg during the swing would accelerate the whole body over the stance
     foot and ask for centre-of-pressure shifts the sole cannot give. ``p_W_land`` is
-    the landing point (x, y) of the swing sole centre; its z is replaced by
-    ``-landing_depth``. After the path, the sole keeps descending by ``probe_depth``
-    over ``probe_duration`` so that touch-down is found by contact force even where
-    the floor is lower than expected.
+    the landing point (x, y) of the swing sole centre.
     """
     swing = "left" if stance == "right" else "right"
     plant, ctx = solver._plant, solver._context
-    q = solver.solve(q_body, PostureTasks({stance: X_WS_stance}, upright=False), free_legs=())
+    q = place_on_sole(solver, q_body, stance, X_WS_stance)
     plant.SetPositions(ctx, q)
-    X_start = model.sole_frame(plant, swing).CalcPoseInWorld(ctx)
-    p_start = X_start.translation()
-    p_end = np.array([p_W_land[0], p_W_land[1], -plan.landing_depth])
-    points = [swing_path(p_start, p_end, plan.lift_height, s)
-              for s in np.linspace(0.0, 1.0, plan.samples)]
-    times = list(t0 + plan.duration * np.linspace(0.0, 1.0, plan.samples))
+    path = SwingSolePath(model.sole_frame(plant, swing).CalcPoseInWorld(ctx), p_W_land, plan, t0)
     probe = max(2, int(plan.samples * plan.probe_duration / plan.duration))
-    for s in np.linspace(0.0, 1.0, probe)[1:]:
-        points.append(p_end - np.array([0.0, 0.0, plan.probe_depth * s]))
-        times.append(t0 + plan.duration + plan.probe_duration * s)
+    times = np.concatenate([
+        t0 + plan.duration * np.linspace(0.0, 1.0, plan.samples),
+        t0 + plan.duration + plan.probe_duration * np.linspace(0.0, 1.0, probe)[1:],
+    ])
     samples = []
-    for p in points:
-        q = solver.solve(
-            q, PostureTasks({swing: RigidTransform(X_start.rotation(), p)}),
-            free_legs=(swing,), free_base=False,
-        )
+    for t in times:
+        q = swing_leg_ik(solver, q, swing, path.pose(t))
         samples.append(q[model.q_index])
-    return JointPath(np.array(times), np.array(samples))
+    return JointPath(times, np.array(samples))

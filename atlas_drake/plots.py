@@ -23,11 +23,13 @@ What the plots read. Signals: ``state`` (columns ``<joint>_q``), ``actuation``,
   ``effort_limits`` [N m] (torques.png needs it);
 - ``sole``: SoleGeometry fields (default: ``robot.SOLE``);
 - ``sole_poses``: ``[{"t", "left": [x, y, yaw], "right": [x, y, yaw]}]``, the sole
-  frames on the ground at every phase change (footprints.png and com_shift_paths.png
-  need it);
+  frames (origin So, the rectangle's centre [m]; yaw [rad]) on the ground at every
+  phase change (footprints.png and com_shift_paths.png need it; poses within
+  FOOTPRINT_TOLERANCE of the previous one are one footprint);
 - ``phases``: ``[{"t", "phase" (GaitPhase name), "goal_kind", "goal_xy"}]`` at every
-  phase change (com_shift_paths.png needs it; footprints.png draws support polygons
-  from it; the margin plot falls back on it without ``planner_status``);
+  phase change (com_shift_paths.png needs it: SHIFT records and their goal_xy). The
+  phase spans (support polygons, shading) come from planner_status ``phase``, else
+  from these records; the stance foot of a SWING from the ``support_mode`` signal;
 - ``steps``: ``[{"index", "swing", "stance", "touchdown_time", "step_length_m", ...}]``
   (optional: the step count in titles);
 - ``episodes``: ``[{"agent", "start_time", "end_time", "steps", "episode_return",
