@@ -223,3 +223,28 @@ def test_unconnected_acceleration_is_zero(atlas):
     np.testing.assert_allclose(
         dut1.GetOutputPort("actuation").Eval(ctx1), dut2.GetOutputPort("actuation").Eval(ctx2)
     )
+
+
+def test_contexts_keep_their_own_solutions(atlas):
+    """The controller reuses scratch buffers between ticks: what a context's cache
+    entry holds (read by ``diagnostics``) must not change when another context ticks."""
+    rng = np.random.default_rng(7)
+    m = atlas.model
+    q = atlas.q_nominal
+    desired = np.concatenate([q[m.q_index], np.zeros(30)])
+    x1 = _perturbed_state(atlas, rng)
+    x2 = np.concatenate([q, np.zeros(atlas.plant.num_velocities())])  # closed form too
+    ref, ref_ctx = _make(atlas)
+    _fix(ref, ref_ctx, x1, desired, SupportMode.DOUBLE)
+    u_ref = ref.GetOutputPort("actuation").Eval(ref_ctx).copy()
+    d_ref = ref.GetOutputPort("diagnostics").Eval(ref_ctx).copy()
+
+    dut, ctx1 = _make(atlas)
+    ctx2 = dut.CreateDefaultContext()
+    _fix(dut, ctx1, x1, desired, SupportMode.DOUBLE)
+    _fix(dut, ctx2, x2, desired, SupportMode.DOUBLE)
+    u1 = dut.GetOutputPort("actuation").Eval(ctx1).copy()
+    dut.GetOutputPort("actuation").Eval(ctx2)
+    dut.GetOutputPort("diagnostics").Eval(ctx2)
+    np.testing.assert_array_equal(u1, u_ref)
+    np.testing.assert_array_equal(dut.GetOutputPort("diagnostics").Eval(ctx1), d_ref)
