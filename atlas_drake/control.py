@@ -36,7 +36,9 @@ the centre of the sole's contact rectangle. Spatial vectors are Drake's
 ``[rotational; translational]``.
 """
 
+from collections import deque
 from enum import IntEnum
+from time import perf_counter
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -49,6 +51,10 @@ from scipy.optimize import nnls
 
 from atlas_drake.robot import SIDES, SOLE, AtlasModel
 from atlas_drake.scenario import ControllerConfig
+
+
+#: How many tick times ``ComputedTorqueController.tick_times_us`` keeps.
+TICK_HISTORY = 200_000
 
 
 class SupportMode(IntEnum):
@@ -186,6 +192,8 @@ class ComputedTorqueController(LeafSystem):
         q_nominal: np.ndarray,
     ):
         super().__init__()
+        #: Wall time of each tick (one solve of the cache entry) [us], most recent last.
+        self.tick_times_us: deque = deque(maxlen=TICK_HISTORY)
         self._plant = plant
         self._model = model
         self._config = config
@@ -293,7 +301,11 @@ class ComputedTorqueController(LeafSystem):
     # floats for scalars, and Drake calls made directly rather than through the
     # ``_jacobian``/``_bias`` wrappers.
     def _calc_solution(self, context, value) -> None:
-        sol = value.get_mutable_value()
+        start = perf_counter()
+        self._solve(context, value.get_mutable_value())
+        self.tick_times_us.append(1e6 * (perf_counter() - start))
+
+    def _solve(self, context, sol) -> None:
         plant, ctx = self._plant, self._context
         x = self._state_port.Eval(context)
         plant.SetPositionsAndVelocities(ctx, x)

@@ -278,7 +278,7 @@ def summarize(trace, scenario, wall, pretrain_wall, station, planner, context) -
     lengths = [s["step_length_m"] for s in steps]
     durations = np.diff([scenario.gait.settle_duration] + [s["touchdown_time"] for s in steps])
     sim_time = float(context.get_time())
-    ticks = getattr(station.controller, "tick_times_us", None)
+    ticks = station.controller.tick_times_us
     episodes = {
         name: {
             "episodes": sum(e.agent == name for e in planner.episodes),
