@@ -52,7 +52,6 @@ from scipy.optimize import nnls
 from atlas_drake.robot import SIDES, SOLE, AtlasModel
 from atlas_drake.scenario import ControllerConfig
 
-
 #: How many tick times ``ComputedTorqueController.tick_times_us`` keeps.
 TICK_HISTORY = 200_000
 
@@ -88,9 +87,14 @@ _ZERO3 = np.zeros(3)
 
 #: Entries of one foot's block of the ``diagnostics`` output.
 FOOT_DIAGNOSTICS = (
-    "tau_x", "tau_y", "tau_z",  # implied contact torque about So, in S [N m]
-    "f_x", "f_y", "f_z",  # implied contact force, in S [N]; f_z is the normal force
-    "cop_x", "cop_y",  # centre of pressure in S [m] (0 when f_z = 0)
+    "tau_x",
+    "tau_y",
+    "tau_z",  # implied contact torque about So, in S [N m]
+    "f_x",
+    "f_y",
+    "f_z",  # implied contact force, in S [N]; f_z is the normal force
+    "cop_x",
+    "cop_y",  # centre of pressure in S [m] (0 when f_z = 0)
     "cop_margin",  # distance of the CoP inside the sole rectangle's edge [m]
     "friction_ratio",  # |f_xy| / f_z [-]
     "in_stance",  # 1 when this foot is a stance foot this tick
@@ -104,8 +108,7 @@ GLOBAL_DIAGNOSTICS = (
     "clamped_joints",  # number of joints whose torque hit the effort limit
 )
 DIAGNOSTIC_NAMES = tuple(
-    [f"{side}_{n}" for side in SIDES for n in FOOT_DIAGNOSTICS]
-    + list(GLOBAL_DIAGNOSTICS)
+    [f"{side}_{n}" for side in SIDES for n in FOOT_DIAGNOSTICS] + list(GLOBAL_DIAGNOSTICS)
 )
 _NF = len(FOOT_DIAGNOSTICS)
 

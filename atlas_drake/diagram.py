@@ -39,6 +39,7 @@ from atlas_drake.scenario import Scenario
 
 _CONTROLLER_TARGET_PORTS = ("desired_state", "desired_acceleration", "support_mode")
 
+
 @dataclass
 class Parts:
     """What a target factory gets: the finalized plant and what belongs to it."""
@@ -210,20 +211,40 @@ def walk_targets(agents: dict, rng: np.random.Generator) -> TargetFactory:
         # proposal is in the status the planner reads at its next tick.
         safety_config.update_period = 0.5 * sc.gait.planner_period
         builder = DiagramBuilder()
-        planner = builder.AddNamedSystem("planner", GaitPlanner(
-            parts.plant, parts.model, parts.q_nominal, sc.gait, sc.safety, agents, rng))
-        safety = builder.AddNamedSystem("safety", SupportPolygonSafety(
-            parts.plant, parts.model, safety_config,
-            non_sole_geometry_ids(parts.plant, parts.scene_graph, parts.model)))
-        smoother = builder.AddNamedSystem("smoother", TargetSmoother(
-            parts.model, sc.gait.smoother_natural_frequency, safety_config.update_period,
-            parts.plant.num_positions()))
-        builder.Connect(planner.GetOutputPort("proposed_joint_targets"),
-                        safety.GetInputPort("proposed_joint_targets"))
+        planner = builder.AddNamedSystem(
+            "planner",
+            GaitPlanner(parts.plant, parts.model, parts.q_nominal, sc.gait, sc.safety, agents, rng),
+        )
+        safety = builder.AddNamedSystem(
+            "safety",
+            SupportPolygonSafety(
+                parts.plant,
+                parts.model,
+                safety_config,
+                non_sole_geometry_ids(parts.plant, parts.scene_graph, parts.model),
+            ),
+        )
+        smoother = builder.AddNamedSystem(
+            "smoother",
+            TargetSmoother(
+                parts.model,
+                sc.gait.smoother_natural_frequency,
+                safety_config.update_period,
+                parts.plant.num_positions(),
+            ),
+        )
+        builder.Connect(
+            planner.GetOutputPort("proposed_joint_targets"),
+            safety.GetInputPort("proposed_joint_targets"),
+        )
         builder.Connect(planner.GetOutputPort("support_mode"), safety.GetInputPort("support_mode"))
-        builder.Connect(safety.GetOutputPort("safety_status"), planner.GetInputPort("safety_status"))
-        builder.Connect(safety.GetOutputPort("approved_joint_targets"),
-                        smoother.GetInputPort("approved_joint_targets"))
+        builder.Connect(
+            safety.GetOutputPort("safety_status"), planner.GetInputPort("safety_status")
+        )
+        builder.Connect(
+            safety.GetOutputPort("approved_joint_targets"),
+            smoother.GetInputPort("approved_joint_targets"),
+        )
         builder.ExportInput(planner.GetInputPort("estimated_state"), "estimated_state")
         builder.ConnectInput("estimated_state", safety.GetInputPort("estimated_state"))
         builder.ConnectInput("estimated_state", smoother.GetInputPort("estimated_state"))
@@ -234,10 +255,12 @@ def walk_targets(agents: dict, rng: np.random.Generator) -> TargetFactory:
         builder.ExportOutput(planner.GetOutputPort("support_mode"), "support_mode")
         builder.ExportOutput(planner.GetOutputPort("planner_status"), "planner_status")
         builder.ExportOutput(safety.GetOutputPort("safety_status"), "safety_status")
-        builder.ExportOutput(planner.GetOutputPort("proposed_joint_targets"),
-                             "proposed_joint_targets")
-        builder.ExportOutput(safety.GetOutputPort("approved_joint_targets"),
-                             "approved_joint_targets")
+        builder.ExportOutput(
+            planner.GetOutputPort("proposed_joint_targets"), "proposed_joint_targets"
+        )
+        builder.ExportOutput(
+            safety.GetOutputPort("approved_joint_targets"), "approved_joint_targets"
+        )
         diagram = builder.Build()
         diagram.set_name("walk_targets")
         return diagram

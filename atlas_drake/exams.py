@@ -160,8 +160,10 @@ def run_load_transfer(scenario: Scenario) -> dict:
     result.update(
         final_phase=StepPhase(int(phase[-1])).name,
         touchdown_time_s=float(status[-1, 1]),
-        single_support_s=float(np.sum(phase == StepPhase.SWING) + np.sum(
-            phase == StepPhase.WAIT_TOUCHDOWN)) * scenario.publish_period,
+        single_support_s=float(
+            np.sum(phase == StepPhase.SWING) + np.sum(phase == StepPhase.WAIT_TOUCHDOWN)
+        )
+        * scenario.publish_period,
         infeasible_ticks=int(np.sum(diag[:, col["feasible"]] < 0.5)),
         reprojected_ticks=int(np.sum(diag[:, col["solver"]] == 2)),
         max_residual=float(diag[:, col["residual"]].max()),

@@ -208,8 +208,11 @@ class GaitPlanner(LeafSystem):
         self._q_nominal = np.array(q_nominal)
         self._back = model.groups["back"]
         self._swing_plan = SwingPlan(
-            config.lift_height, config.swing_duration, config.landing_depth,
-            config.probe_depth, config.probe_duration,
+            config.lift_height,
+            config.swing_duration,
+            config.landing_depth,
+            config.probe_depth,
+            config.probe_duration,
         )
         self._fk_ctx = plant.CreateDefaultContext()  # for the commanded configuration
         self._knees = np.array([model.index(f"{SIDE_PREFIX[s]}_leg_kny") for s in SIDES])
@@ -237,15 +240,21 @@ class GaitPlanner(LeafSystem):
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         self.DeclarePeriodicUnrestrictedUpdateEvent(config.planner_period, 0.0, self._update)
         self.DeclareVectorOutputPort(
-            "proposed_joint_targets", 2 * n, self._calc_targets,
+            "proposed_joint_targets",
+            2 * n,
+            self._calc_targets,
             prerequisites_of_calc={self.abstract_state_ticket(self._plan)},
         )
         self.DeclareVectorOutputPort(
-            "support_mode", 1, self._calc_mode,
+            "support_mode",
+            1,
+            self._calc_mode,
             prerequisites_of_calc={self.abstract_state_ticket(self._plan)},
         )
         self.DeclareVectorOutputPort(
-            "planner_status", len(PLANNER_STATUS_NAMES), self._calc_status,
+            "planner_status",
+            len(PLANNER_STATUS_NAMES),
+            self._calc_status,
             prerequisites_of_calc={self.abstract_state_ticket(self._plan)},
         )
 
@@ -271,11 +280,22 @@ class GaitPlanner(LeafSystem):
         com = self._commanded_com(plan.q_cmd)
         goal = self._goal_point(plan) if plan.phase != GaitPhase.STOPPED else com
         out[:] = [
-            plan.phase, AGENT_NAMES.index(plan.agent) if plan.agent else -1, plan.agent_state,
-            plan.action, plan.reward,
-            self.episode_counts[plan.agent] if plan.agent else 0, plan.episode_return,
-            plan.steps_completed, plan.vetoes, plan.penalties, com[0], com[1], goal[0], goal[1],
-            plan.swing_force, float(plan.mode),
+            plan.phase,
+            AGENT_NAMES.index(plan.agent) if plan.agent else -1,
+            plan.agent_state,
+            plan.action,
+            plan.reward,
+            self.episode_counts[plan.agent] if plan.agent else 0,
+            plan.episode_return,
+            plan.steps_completed,
+            plan.vetoes,
+            plan.penalties,
+            com[0],
+            com[1],
+            goal[0],
+            goal[1],
+            plan.swing_force,
+            float(plan.mode),
         ]
         output.SetFromVector(out)
 
@@ -326,9 +346,13 @@ class GaitPlanner(LeafSystem):
 
     def _log_phase(self, plan: _Plan, t: float):
         soles = sole_poses(self._plant, self._context, self._model)
-        entry = {"t": t, "phase": plan.phase.name, "goal_kind": plan.goal_kind,
-                 "goal_xy": [float(v) for v in self._goal_point(plan)],
-                 "support_mode": int(plan.mode)}
+        entry = {
+            "t": t,
+            "phase": plan.phase.name,
+            "goal_kind": plan.goal_kind,
+            "goal_xy": [float(v) for v in self._goal_point(plan)],
+            "support_mode": int(plan.mode),
+        }
         for side, X in soles.items():
             yaw = float(np.arctan2(X.rotation().matrix()[1, 0], X.rotation().matrix()[0, 0]))
             entry[side] = [float(X.translation()[0]), float(X.translation()[1]), yaw]
@@ -394,7 +418,9 @@ class GaitPlanner(LeafSystem):
         q_cmd = self._place_base(plan.q_cmd, (stance,))
         plan.q_cmd = swing_leg_ik(self._solver, q_cmd, swing, plan.swing_motion.pose(t))
         plan.v_cmd = np.zeros_like(plan.v_cmd)
-        plan.v_cmd[leg] = (plan.q_cmd[self._model.q_index[leg]] - q_before) / self._config.planner_period
+        plan.v_cmd[leg] = (
+            plan.q_cmd[self._model.q_index[leg]] - q_before
+        ) / self._config.planner_period
         forces = foot_normal_forces(self._plant, self._contact_port.Eval(context), self._model)
         plan.swing_force = forces[swing]
         agent_name = f"single_{stance}"
@@ -420,9 +446,7 @@ class GaitPlanner(LeafSystem):
         com = com_position(plant, ctx, model)
         q_start = q_meas.copy()
         q_start[model.q_index[self._back]] = self._q_nominal[model.q_index[self._back]]
-        target = self._solver.solve(
-            q_start, PostureTasks(soles, com[:2], pelvis_z=self._pelvis_z)
-        )
+        target = self._solver.solve(q_start, PostureTasks(soles, com[:2], pelvis_z=self._pelvis_z))
         target_joints = np.clip(target[model.q_index], model.position_lower, model.position_upper)
         plan.reanchor = PostureShift(
             q_meas[model.q_index], target_joints, t, self._config.reanchor_duration
@@ -434,13 +458,18 @@ class GaitPlanner(LeafSystem):
         stance = plan.goal_kind
         swing = "left" if stance == "right" else "right"
         land, base = soles[swing].translation(), soles[stance].translation()
-        self.steps_log.append({
-            "index": plan.steps_completed, "swing": swing, "stance": stance,
-            "touchdown_time": t, "step_length_m": float(land[0] - base[0]),
-            "landing_xy": [float(land[0]), float(land[1])],
-            "stance_xy": [float(base[0]), float(base[1])],
-            "swing_start_time": plan.phase_start,
-        })
+        self.steps_log.append(
+            {
+                "index": plan.steps_completed,
+                "swing": swing,
+                "stance": stance,
+                "touchdown_time": t,
+                "step_length_m": float(land[0] - base[0]),
+                "landing_xy": [float(land[0]), float(land[1])],
+                "stance_xy": [float(base[0]), float(base[1])],
+                "swing_start_time": plan.phase_start,
+            }
+        )
         plan.phase, plan.phase_start = GaitPhase.REANCHOR, t
         plan.agent, plan.pending, plan.swing_force = None, None, 0.0
 
@@ -452,9 +481,11 @@ class GaitPlanner(LeafSystem):
     def _end_episode(self, plan: _Plan, t: float, reached: bool):
         if plan.agent is None:
             return
-        self.episodes.append(EpisodeLog(
-            plan.agent, plan.episode_start, t, plan.episode_steps, plan.episode_return, reached
-        ))
+        self.episodes.append(
+            EpisodeLog(
+                plan.agent, plan.episode_start, t, plan.episode_steps, plan.episode_return, reached
+            )
+        )
         self.episode_counts[plan.agent] += 1
 
     def _drive(self, plan: _Plan, status: np.ndarray, stance, t: float) -> bool:
@@ -478,7 +509,12 @@ class GaitPlanner(LeafSystem):
                 punished = True
             elif macro.ticks_left > 0 and not self._in_goal(plan, plan.q_cmd):
                 q_new = self._map.apply(
-                    plan.q_cmd, macro.action, stance, self._context, self._plant, self._model,
+                    plan.q_cmd,
+                    macro.action,
+                    stance,
+                    self._context,
+                    self._plant,
+                    self._model,
                     self._increment(stance),
                 )
                 if self._reachable(q_new, stance):
@@ -507,7 +543,9 @@ class GaitPlanner(LeafSystem):
         if s_next == GOAL:
             return True
         if s_next == PENALTY:  # the commanded CoM is in the band: head for the goal
-            toward_goal = direction_index(self._goal_point(plan) - self._commanded_com(plan.q_cmd)[:2])
+            toward_goal = direction_index(
+                self._goal_point(plan) - self._commanded_com(plan.q_cmd)[:2]
+            )
             self._start_action(plan, s_next, toward_goal, reverse=True)
             return False
         self._start_action(plan, s_next, self._agents[plan.agent].act(s_next, self._rng))
@@ -552,9 +590,7 @@ class GaitPlanner(LeafSystem):
         com = self._commanded_com(plan.q_cmd)[:2]
         goal = self._goal_point(plan)
         band = geometry.penalty_direction(polygon, com, self._safety.penalty_band_width)
-        return state_from_vectors(
-            goal - com, band, goal_tolerance=self._safety.goal_tolerance
-        )
+        return state_from_vectors(goal - com, band, goal_tolerance=self._safety.goal_tolerance)
 
     def _in_goal(self, plan: _Plan, q: np.ndarray) -> bool:
         com = self._commanded_com(q)
@@ -625,14 +661,22 @@ class ThesisMap:
 
         roll_both = vec([("l_leg_hpx", 1), ("r_leg_hpx", 1), ("l_leg_akx", -1), ("r_leg_akx", -1)])
         pitch_torso = vec([("back_bky", 1)])
-        self._double = (self._scaled(plant, q_nominal, pitch_torso, 0),
-                        self._scaled(plant, q_nominal, roll_both, 1))
+        self._double = (
+            self._scaled(plant, q_nominal, pitch_torso, 0),
+            self._scaled(plant, q_nominal, roll_both, 1),
+        )
         self._single = {}
         for stance in SIDES:
             swing = "left" if stance == "right" else "right"
             ps, pw = SIDE_PREFIX[stance], SIDE_PREFIX[swing]
-            frontal = vec([(f"{ps}_leg_hpx", 1), (f"{ps}_leg_akx", -1),
-                           (f"{pw}_leg_hpx", 1), (f"{pw}_leg_akx", -1)])
+            frontal = vec(
+                [
+                    (f"{ps}_leg_hpx", 1),
+                    (f"{ps}_leg_akx", -1),
+                    (f"{pw}_leg_hpx", 1),
+                    (f"{pw}_leg_akx", -1),
+                ]
+            )
             sagittal = vec([(f"{ps}_leg_hpy", 1), (f"{ps}_leg_aky", -1), (f"{pw}_leg_hpy", 1)])
             self._single[stance] = (
                 self._scaled(plant, q_nominal, sagittal, 0, stance),
@@ -667,19 +711,24 @@ class ThesisMap:
         joints = q[model.q_index] + dx * sets[0] + dy * sets[1]
         q[model.q_index] = np.clip(joints, self._lower, self._upper)
         soles = sole_poses(plant, context, model, stance)
-        q = self._solver.solve(q, PostureTasks({"right": soles["right"]} if len(stance) == 2
-                                               else soles, upright=False), free_legs=())
+        q = self._solver.solve(
+            q,
+            PostureTasks({"right": soles["right"]} if len(stance) == 2 else soles, upright=False),
+            free_legs=(),
+        )
         if len(stance) == 2:
             # The legs' hip offsets are mirrored, so rolling both legs alike is not an
             # exact parallelogram: close the chain with the left leg (a small IK
             # correction of its six joints keeps the left sole where it is).
-            q = self._solver.solve(q, PostureTasks({"left": soles["left"]}),
-                                   free_legs=("left",), free_base=False)
+            q = self._solver.solve(
+                q, PostureTasks({"left": soles["left"]}), free_legs=("left",), free_base=False
+            )
         return q
 
 
-def make_agents(seed_sequence: np.random.SeedSequence, parameters=None, pretrain: bool = True,
-                curriculum=None) -> tuple[dict, dict]:
+def make_agents(
+    seed_sequence: np.random.SeedSequence, parameters=None, pretrain: bool = True, curriculum=None
+) -> tuple[dict, dict]:
     """The three agents, each with its own generator; pre-trained by the curriculum.
 
     Returns (agents, pretraining results by name).
@@ -693,4 +742,3 @@ def make_agents(seed_sequence: np.random.SeedSequence, parameters=None, pretrain
         if pretrain:
             results[name] = pretrain_curriculum(agents[name], curriculum, rng)
     return agents, results
-

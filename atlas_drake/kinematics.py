@@ -93,7 +93,9 @@ class PostureSolver:
                 plant.SetPositions(ctx, q)
                 _, err = self._stack(tasks)
                 if np.max(np.abs(err)) > 1e3 * tolerance:
-                    raise PostureError(f"posture tasks not met: max error {np.max(np.abs(err)):.2e}")
+                    raise PostureError(
+                        f"posture tasks not met: max error {np.max(np.abs(err)):.2e}"
+                    )
         finally:
             self._columns, self._base = self._free_columns(SIDES, True), True
         for s in free_legs:
@@ -184,7 +186,9 @@ def _pose_error(X: RigidTransform, X_goal: RigidTransform) -> np.ndarray:
 def _upright(soles: dict) -> RotationMatrix:
     """Upright orientation with the mean yaw of the given soles."""
     yaws = [RollPitchYaw(X.rotation()).yaw_angle() for X in soles.values()]
-    return RotationMatrix.MakeZRotation(float(np.arctan2(np.mean(np.sin(yaws)), np.mean(np.cos(yaws)))))
+    return RotationMatrix.MakeZRotation(
+        float(np.arctan2(np.mean(np.sin(yaws)), np.mean(np.cos(yaws))))
+    )
 
 
 def sole_poses(plant: MultibodyPlant, context, model: AtlasModel, sides=SIDES) -> dict:
@@ -223,7 +227,9 @@ class SwingSolePath:
     def pose(self, t: float) -> RigidTransform:
         plan, tau = self.plan, t - self.t0
         if tau <= plan.duration:
-            p = swing_path(self.p_start, self.p_end, plan.lift_height, max(tau, 0.0) / plan.duration)
+            p = swing_path(
+                self.p_start, self.p_end, plan.lift_height, max(tau, 0.0) / plan.duration
+            )
         else:
             s = min((tau - plan.duration) / plan.probe_duration, 1.0)
             p = self.p_end - np.array([0.0, 0.0, plan.probe_depth * s])
@@ -264,10 +270,12 @@ def swing_joint_path(
     plant.SetPositions(ctx, q)
     path = SwingSolePath(model.sole_frame(plant, swing).CalcPoseInWorld(ctx), p_W_land, plan, t0)
     probe = max(2, int(plan.samples * plan.probe_duration / plan.duration))
-    times = np.concatenate([
-        t0 + plan.duration * np.linspace(0.0, 1.0, plan.samples),
-        t0 + plan.duration + plan.probe_duration * np.linspace(0.0, 1.0, probe)[1:],
-    ])
+    times = np.concatenate(
+        [
+            t0 + plan.duration * np.linspace(0.0, 1.0, plan.samples),
+            t0 + plan.duration + plan.probe_duration * np.linspace(0.0, 1.0, probe)[1:],
+        ]
+    )
     samples = []
     for t in times:
         q = swing_leg_ik(solver, q, swing, path.pose(t))

@@ -81,9 +81,7 @@ class JointPath:
         return self._q_end
 
 
-def swing_path(
-    p_start: np.ndarray, p_end: np.ndarray, lift_height: float, s: float
-) -> np.ndarray:
+def swing_path(p_start: np.ndarray, p_end: np.ndarray, lift_height: float, s: float) -> np.ndarray:
     """Swing-sole position at path parameter s in [0, 1] [m].
 
     Lift (s in [0, 1/3]) straight up to ``lift_height`` above the higher end point;

@@ -131,8 +131,9 @@ def _meta(trace: Trace, key: str):
 def _sole(trace: Trace) -> SoleGeometry:
     """meta "sole" as a SoleGeometry (unknown keys ignored), else ``robot.SOLE``."""
     sole = trace.meta.get("sole") or {}
-    return SoleGeometry(**{k: float(v) for k, v in sole.items()
-                           if k in SoleGeometry.__dataclass_fields__})
+    return SoleGeometry(
+        **{k: float(v) for k, v in sole.items() if k in SoleGeometry.__dataclass_fields__}
+    )
 
 
 def _joint_names(trace: Trace) -> list[str]:
@@ -150,8 +151,9 @@ def _phase_spans(trace: Trace) -> list[tuple[float, float, GaitPhase]]:
         return [(ts[i], ts[i + 1], GaitPhase[ph["phase"]]) for i, ph in enumerate(phases)]
     starts = np.flatnonzero(np.r_[True, p[1:] != p[:-1]])
     ends = np.r_[t[starts[1:]], t[-1]]
-    return [(float(t[i]), float(e), GaitPhase(int(p[i])))
-            for i, e in zip(starts, ends, strict=True)]
+    return [
+        (float(t[i]), float(e), GaitPhase(int(p[i]))) for i, e in zip(starts, ends, strict=True)
+    ]
 
 
 def _phase_spans_or_none(trace: Trace, figure: str) -> list:
@@ -187,8 +189,14 @@ def _stance_mode(trace: Trace, t0: float, t1: float) -> SupportMode:
     return SupportMode(int(round(mode[min(np.searchsorted(t, 0.5 * (t0 + t1)), len(t) - 1)])))
 
 
-def _xy(trace: Trace, signal: str, prefix: str, t0: float = -np.inf, t1: float = np.inf,
-        optional: bool = False) -> np.ndarray:
+def _xy(
+    trace: Trace,
+    signal: str,
+    prefix: str,
+    t0: float = -np.inf,
+    t1: float = np.inf,
+    optional: bool = False,
+) -> np.ndarray:
     """(n, 2) columns ``<prefix>x``, ``<prefix>y`` of a signal for t0 <= t <= t1
     ((0, 2) when ``optional`` and the signal or columns are missing)."""
     try:
@@ -234,16 +242,25 @@ def sole_rectangle(pose, sole: SoleGeometry = SOLE) -> np.ndarray:
 def _draw_feet(ax, poses: dict, sole: SoleGeometry, label: bool = False) -> None:
     """Outlines the soles of ``poses`` (side -> (x, y, yaw)) and marks their centres."""
     for side, pose in poses.items():
-        ax.add_patch(Polygon(sole_rectangle(pose, sole), closed=True, fill=False, lw=1.2,
-                             ec=SIDE_COLORS[side], label=f"{side} sole" if label else None))
+        ax.add_patch(
+            Polygon(
+                sole_rectangle(pose, sole),
+                closed=True,
+                fill=False,
+                lw=1.2,
+                ec=SIDE_COLORS[side],
+                label=f"{side} sole" if label else None,
+            )
+        )
         ax.plot(pose[0], pose[1], "+", color=SIDE_COLORS[side], ms=5)
 
 
 def _draw_support(ax, poses: dict, mode: SupportMode, sole: SoleGeometry, label=None):
     """Fills the support polygon of ``mode`` for the soles at ``poses``."""
     hull = convex_hull(np.vstack([sole_rectangle(poses[s], sole) for s in STANCE_SIDES[mode]]))
-    ax.add_patch(Polygon(hull, closed=True, fc=SUPPORT_COLORS[mode], ec="none", alpha=0.12,
-                         label=label))
+    ax.add_patch(
+        Polygon(hull, closed=True, fc=SUPPORT_COLORS[mode], ec="none", alpha=0.12, label=label)
+    )
 
 
 def _shade_phases(ax, spans) -> None:
@@ -253,8 +270,15 @@ def _shade_phases(ax, spans) -> None:
     if spans:
         seen = sorted({p for _, _, p in spans})
         handles = [Patch(color=PHASE_COLORS[p], alpha=0.4, label=p.name) for p in seen]
-        ax.add_artist(ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0),
-                                fontsize="small", title="phase"))
+        ax.add_artist(
+            ax.legend(
+                handles=handles,
+                loc="upper left",
+                bbox_to_anchor=(1.01, 1.0),
+                fontsize="small",
+                title="phase",
+            )
+        )
 
 
 def _time_axis(ax, t: np.ndarray) -> None:
@@ -289,8 +313,7 @@ def _support_configurations(trace: Trace) -> list[tuple[SupportMode, dict]]:
     for t0, t1, phase in _phase_spans_or_none(trace, "footprints.png"):
         if phase == GaitPhase.STOPPED:
             continue
-        mode = (_stance_mode(trace, t0, t1) if phase in SINGLE_SUPPORT_PHASES
-                else SupportMode.DOUBLE)
+        mode = _stance_mode(trace, t0, t1) if phase in SINGLE_SUPPORT_PHASES else SupportMode.DOUBLE
         poses = _poses_at(trace, t0)
         if not any(m == mode and _same_poses(p, poses) for m, p in out):
             out.append((mode, poses))
@@ -313,15 +336,22 @@ def plot_footprints(trace: Trace) -> Figure:
 
     labelled = set()
     for mode, poses in _support_configurations(trace):
-        _draw_support(ax, poses, mode, sole,
-                      label=None if mode in labelled else SUPPORT_LABELS[mode])
+        _draw_support(
+            ax, poses, mode, sole, label=None if mode in labelled else SUPPORT_LABELS[mode]
+        )
         labelled.add(mode)
     for side in SIDES:
         for i, pose in enumerate(_distinct(samples, side)):
             _draw_feet(ax, {side: pose}, sole, label=i == 0)
-            ax.annotate(f"{side[0].upper()}{i}", pose[:2], xytext=(-4, 4),
-                        textcoords="offset points", ha="right", fontsize="x-small",
-                        color=SIDE_COLORS[side])
+            ax.annotate(
+                f"{side[0].upper()}{i}",
+                pose[:2],
+                xytext=(-4, 4),
+                textcoords="offset points",
+                ha="right",
+                fontsize="x-small",
+                color=SIDE_COLORS[side],
+            )
     commanded = _xy(trace, "planner_status", "commanded_com_", optional=True)
     if len(commanded):
         ax.plot(*commanded.T, color="0.4", lw=0.8, alpha=0.5, label="commanded CoM")
@@ -329,12 +359,15 @@ def plot_footprints(trace: Trace) -> Figure:
     ax.plot(*com[0], "o", color="tab:green", ms=6, label="start")
     ax.plot(*com[-1], "s", color="tab:red", ms=6, label="end")
 
-    mid = [0.5 * (np.asarray(p["left"][:2]) + np.asarray(p["right"][:2]))
-           for p in (samples[0], samples[-1])]
+    mid = [
+        0.5 * (np.asarray(p["left"][:2]) + np.asarray(p["right"][:2]))
+        for p in (samples[0], samples[-1])
+    ]
     distance = float(mid[1][0] - mid[0][0])
     steps_n = _step_count(trace)
-    _top_view(ax, f"Footprints and CoM path: {steps_n} steps, "
-                  f"{distance:.3f} m forward (feet midpoint)")
+    _top_view(
+        ax, f"Footprints and CoM path: {steps_n} steps, {distance:.3f} m forward (feet midpoint)"
+    )
     ax.autoscale_view()
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
     return fig
@@ -350,9 +383,15 @@ def _shift_windows(trace: Trace) -> list[dict]:
             continue
         # The measured CoM finishes the move in CONVERGE: include it.
         converge = i + 1 < len(phases) and phases[i + 1]["phase"] == GaitPhase.CONVERGE.name
-        out.append({"index": len(out), "start": starts[i], "end": starts[i + 1],
-                    "converged": starts[i + 2] if converge else starts[i + 1],
-                    "goal": np.asarray(ph["goal_xy"], dtype=float)})
+        out.append(
+            {
+                "index": len(out),
+                "start": starts[i],
+                "end": starts[i + 1],
+                "converged": starts[i + 2] if converge else starts[i + 1],
+                "goal": np.asarray(ph["goal_xy"], dtype=float),
+            }
+        )
     if not out:
         raise MissingTraceData("no SHIFT phase in meta 'phases'")
     return out
@@ -382,13 +421,19 @@ def plot_shift_paths(trace: Trace) -> Figure:
         _draw_feet(ax, poses, sole, label=True)
         measured = _xy(trace, "safety_status", "com_", w["start"], w["converged"])
         shift = _xy(trace, "safety_status", "com_", w["start"], w["end"])
-        commanded = _xy(trace, "planner_status", "commanded_com_", w["start"], w["end"],
-                        optional=True)
+        commanded = _xy(
+            trace, "planner_status", "commanded_com_", w["start"], w["end"], optional=True
+        )
         ratios = []
         if len(measured):
             start = measured[0]
-            ax.plot(*np.column_stack([start, goal]), "--", color="tab:green", lw=1.5,
-                    label="straight path to the goal")
+            ax.plot(
+                *np.column_stack([start, goal]),
+                "--",
+                color="tab:green",
+                lw=1.5,
+                label="straight path to the goal",
+            )
             ax.plot(*measured.T, color="k", lw=1.3, label="measured CoM (shift + converge)")
             ax.plot(*shift[-1], "x", color="k", ms=7, mew=1.5, label="measured at shift end")
             ax.plot(*start, "o", color="tab:green", ms=6, label="shift start")
@@ -399,9 +444,12 @@ def plot_shift_paths(trace: Trace) -> Figure:
         ax.plot(*goal, "*", color="tab:red", ms=12, label="goal")
         straight = np.linalg.norm(goal - measured[0]) * 100 if len(measured) else np.nan
         which = "first" if w["index"] == 0 else "last"
-        _top_view(ax, f"{which} shift ({w['index'] + 1} of {len(windows)}), "
-                      f"t = {w['start']:.2f}-{w['end']:.2f} s, straight {straight:.1f} cm\n"
-                      f"path length / straight: {', '.join(ratios) or 'n/a'}")
+        _top_view(
+            ax,
+            f"{which} shift ({w['index'] + 1} of {len(windows)}), "
+            f"t = {w['start']:.2f}-{w['end']:.2f} s, straight {straight:.1f} cm\n"
+            f"path length / straight: {', '.join(ratios) or 'n/a'}",
+        )
         ax.autoscale_view()
     axes[-1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
     fig.suptitle("CoM path during double-support shifts vs the straight optimal path (Fig. 34)")
@@ -419,14 +467,21 @@ def plot_margin(trace: Trace) -> Figure:
     columns = _signal(trace, "safety_status").names
     if "predicted_margin" in columns:
         _, predicted = _col(trace, "safety_status", "predicted_margin")
-        ax.plot(t, predicted * 100, color="tab:brown", lw=0.7, alpha=0.7,
-                label="predicted margin (proposed targets)")
+        ax.plot(
+            t,
+            predicted * 100,
+            color="tab:brown",
+            lw=0.7,
+            alpha=0.7,
+            label="predicted margin (proposed targets)",
+        )
     if "vetoed" in columns:
         vetoed = _col(trace, "safety_status", "vetoed")[1] > 0.5
         if vetoed.any():
             ax.plot(t[vetoed], margin[vetoed] * 100, "v", color="tab:red", ms=4, label="veto")
-    ax.axhline(band * 100, color="tab:orange", ls="--", lw=1.0,
-               label=f"penalty band ({band * 100:.1f} cm)")
+    ax.axhline(
+        band * 100, color="tab:orange", ls="--", lw=1.0, label=f"penalty band ({band * 100:.1f} cm)"
+    )
     ax.axhline(0.0, color="tab:red", lw=1.0, label="polygon edge")
     ax.set_ylabel("signed distance to the support polygon's edge [cm]")
     ax.set_title("Support margin (positive inside)")
@@ -451,8 +506,7 @@ def tracking_errors(trace: Trace) -> tuple[np.ndarray, list[str], np.ndarray]:
     if missing:
         raise MissingTraceData(f"no target or state column for joints {missing[:3]}...")
     q_d = targets.data[:, [t_idx[f"{j}_q_d"] for j in names]]
-    q = _interp_columns(targets.times, state.times, state.data[:, [s_idx[f"{j}_q"]
-                                                                   for j in names]])
+    q = _interp_columns(targets.times, state.times, state.data[:, [s_idx[f"{j}_q"] for j in names]])
     return targets.times, names, q_d - q
 
 
@@ -474,8 +528,14 @@ def plot_tracking(trace: Trace) -> Figure:
     ax = fig.add_subplot()
     _shade_phases(ax, _phase_spans_or_none(trace, "tracking_errors.png"))
     worst = np.argmax(err.max(axis=0))
-    ax.plot(t, err.max(axis=1), color="k", lw=2.6, alpha=0.35,
-            label=f"all joints (peak {err.max():.2f} deg, {names[worst]})")
+    ax.plot(
+        t,
+        err.max(axis=1),
+        color="k",
+        lw=2.6,
+        alpha=0.35,
+        label=f"all joints (peak {err.max():.2f} deg, {names[worst]})",
+    )
     for (group, idx), color in zip(_group_indices(names).items(), GROUP_COLORS, strict=False):
         ax.plot(t, err[:, idx].max(axis=1), color=color, lw=0.9, label=f"{group} (max)")
     ax.set_ylabel("|q_d - q| [deg]")
@@ -511,8 +571,7 @@ def plot_torques(trace: Trace) -> Figure:
     ax.set_xticks(range(len(names)), names, rotation=60, ha="right", fontsize="small")
     ax.set_xlim(-0.6, len(names) - 0.4)
     ax.set_ylabel("peak |torque| / limit [%]")
-    ax.set_title("Peak joint torque over the run as a share of the effort limit "
-                 "(actuator order)")
+    ax.set_title("Peak joint torque over the run as a share of the effort limit (actuator order)")
     ax.legend(handles=handles, fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
 
     legs = bottom.subplots(2, len(LEG_JOINTS), sharex=True, sharey=True)
@@ -530,8 +589,9 @@ def plot_torques(trace: Trace) -> Figure:
     for ax in legs[-1]:
         ax.set_xlabel("time [s]")
     legs[0][0].set_ylim(-max(1.1, 1.05 * peak.max()), max(1.1, 1.05 * peak.max()))
-    bottom.suptitle("Leg joint torques normalised by their effort limits (dashed: +-limit)",
-                    fontsize="medium")
+    bottom.suptitle(
+        "Leg joint torques normalised by their effort limits (dashed: +-limit)", fontsize="medium"
+    )
     return fig
 
 
@@ -593,8 +653,9 @@ def save_all(trace: Trace, folder: str | Path, dpi: int = 110) -> list[Path]:
             warnings.warn(f"{file_name} skipped: {e}", stacklevel=2)
             continue
         except (KeyError, IndexError, TypeError, ValueError) as e:
-            warnings.warn(f"{file_name} skipped: malformed trace data ({type(e).__name__}: {e})",
-                          stacklevel=2)
+            warnings.warn(
+                f"{file_name} skipped: malformed trace data ({type(e).__name__}: {e})", stacklevel=2
+            )
             continue
         path = folder / file_name
         fig.savefig(path, dpi=dpi)
@@ -605,8 +666,12 @@ def save_all(trace: Trace, folder: str | Path, dpi: int = 110) -> list[Path]:
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("traces", type=Path, help="a traces.npz file")
-    parser.add_argument("--out", type=Path, default=None,
-                        help="folder for the PNGs (default: the traces file's folder)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="folder for the PNGs (default: the traces file's folder)",
+    )
     args = parser.parse_args(argv)
     trace = Trace.load(args.traces)
     for path in save_all(trace, args.out or args.traces.parent):

@@ -17,13 +17,12 @@ Conventions used throughout the package:
 from dataclasses import dataclass, field
 
 import numpy as np
+from atlas_drake_models import ATLAS_PACKAGE_DIR
 from pydrake.geometry import Box
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame, ModelInstanceIndex
-
-from atlas_drake_models import ATLAS_PACKAGE_DIR
 
 SIDES = ("left", "right")
 SIDE_PREFIX = {"left": "l", "right": "r"}
@@ -196,7 +195,9 @@ def add_atlas(
     try:
         (instance,) = parser.AddModelsFromUrl(model_url)
     except Exception as e:
-        raise ValueError(f"cannot load Atlas from {model_url}: {' '.join(str(e).split())}") from None
+        raise ValueError(
+            f"cannot load Atlas from {model_url}: {' '.join(str(e).split())}"
+        ) from None
     model = AtlasModel(instance=instance)
     for side in SIDES:
         foot = plant.GetBodyByName(model.foot_names[side], instance)
@@ -238,7 +239,6 @@ def sole_contact_points_F(side: str) -> np.ndarray:
     return np.array([[x, y, SOLE.z_sole] for x in xs for y in ys])
 
 
-
 def set_joint_positions(plant, context, model: AtlasModel, q_joints: np.ndarray) -> None:
     """Writes actuator-order joint angles (30) into a plant context's positions."""
     q = plant.GetPositions(context)
@@ -251,9 +251,9 @@ def nominal_posture(plant: MultibodyPlant, model: AtlasModel, stand) -> np.ndarr
 
     Pelvis upright; hip yaw/roll and ankle roll zero; knees bent by
     ``stand.knee_bend``; each ankle pitch cancels hip + knee pitch so the soles lie
-    flat on the ground (``SOLE_PRELOAD_DEPTH`` below z = 0); arms down beside the torso. The hip pitch is found
-    (secant iteration) so that the CoM's ground projection is at the midpoint of the
-    two sole centres, which is put at the world origin.
+    flat on the ground (``SOLE_PRELOAD_DEPTH`` below z = 0); arms down beside the
+    torso. The hip pitch is found (secant iteration) so that the CoM's ground
+    projection is at the midpoint of the two sole centres, put at the world origin.
     """
     context = plant.CreateDefaultContext()
     qj = np.zeros(len(model.joint_names))

@@ -225,8 +225,10 @@ def stance_sides(mode) -> tuple:
 def support_polygon_of(plant: MultibodyPlant, plant_context, model: AtlasModel, mode) -> np.ndarray:
     """(k, 2) the support polygon of a support mode in a plant context (feet as they are)."""
     return support_polygon(
-        [sole_polygon(model.sole_frame(plant, s).CalcPoseInWorld(plant_context))
-         for s in stance_sides(mode)]
+        [
+            sole_polygon(model.sole_frame(plant, s).CalcPoseInWorld(plant_context))
+            for s in stance_sides(mode)
+        ]
     )
 
 
@@ -375,9 +377,7 @@ class SupportPolygonSafety(LeafSystem):
         nx = plant.num_positions() + plant.num_velocities()
         self._state_port = self.DeclareVectorInputPort(name="estimated_state", size=nx)
         self._mode_port = self.DeclareVectorInputPort(name="support_mode", size=1)
-        self._proposal_port = self.DeclareVectorInputPort(
-            name="proposed_joint_targets", size=2 * n
-        )
+        self._proposal_port = self.DeclareVectorInputPort(name="proposed_joint_targets", size=2 * n)
         self._contact_port = self.DeclareAbstractInputPort(
             "contact_results", AbstractValue.Make(ContactResults())
         )
@@ -470,9 +470,7 @@ class SupportPolygonSafety(LeafSystem):
         predicted_margin = _nearest(pts, predicted[0], predicted[1])[0]
 
         # 3. Veto.
-        approve = predicted_margin >= band or (
-            margin < band and predicted_margin > margin + 1e-9
-        )
+        approve = predicted_margin >= band or (margin < band and predicted_margin > margin + 1e-9)
         approved = discrete_state.get_mutable_vector(self._approved_index)
         if approve:
             approved.SetFromVector(proposal)

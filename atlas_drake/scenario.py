@@ -17,10 +17,9 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from atlas_drake_models import ATLAS_URL
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
-
-from atlas_drake_models import ATLAS_URL
 
 #: Names of the joint groups that carry their own gains (see ``robot.JOINT_GROUPS``).
 GAIN_GROUPS = ("legs", "swing_leg", "back", "arms", "neck")
@@ -195,9 +194,18 @@ class Scenario:
         g = self.gait
         _check(g.steps >= 0, "gait.steps must be >= 0")
         _check(g.action_map in ACTION_MAPS, f"gait.action_map must be one of {ACTION_MAPS}")
-        for name in ("step_length", "com_increment", "planner_period", "swing_duration",
-                     "action_unit", "single_action_unit", "single_com_increment",
-                     "smoother_natural_frequency", "touchdown_force", "probe_duration"):
+        for name in (
+            "step_length",
+            "com_increment",
+            "planner_period",
+            "swing_duration",
+            "action_unit",
+            "single_action_unit",
+            "single_com_increment",
+            "smoother_natural_frequency",
+            "touchdown_force",
+            "probe_duration",
+        ):
             _check(getattr(g, name) > 0, f"gait.{name} must be > 0")
         _check(self.stand_duration > 0, "stand_duration must be > 0")
         _check(self.publish_period > 0, "publish_period must be > 0")

@@ -51,11 +51,15 @@ class TargetSmoother(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclareVectorOutputPort(
-            "desired_state", BasicVector(2 * n), self._calc_state,
+            "desired_state",
+            BasicVector(2 * n),
+            self._calc_state,
             prerequisites_of_calc={self.xd_ticket(), self.time_ticket()},
         )
         self.DeclareVectorOutputPort(
-            "desired_acceleration", BasicVector(n), self._calc_acceleration,
+            "desired_acceleration",
+            BasicVector(n),
+            self._calc_acceleration,
             prerequisites_of_calc={self.xd_ticket(), self.time_ticket()},
         )
 
@@ -63,7 +67,7 @@ class TargetSmoother(LeafSystem):
         q = self._state_port.Eval(context)[self._qi]
         n = self._n
         x = np.zeros(3 * n + 1)
-        x[:n], x[2 * n: 3 * n], x[-1] = q, q, context.get_time()
+        x[:n], x[2 * n : 3 * n], x[-1] = q, q, context.get_time()
         state.set_value(x)
         return EventStatus.Succeeded()
 
@@ -71,8 +75,8 @@ class TargetSmoother(LeafSystem):
         n, t = self._n, context.get_time()
         q, v, _ = self._evaluate(context, t)
         x = np.empty(3 * n + 1)
-        x[:n], x[n: 2 * n] = q, v
-        x[2 * n: 3 * n] = self._input.Eval(context)[:n]
+        x[:n], x[n : 2 * n] = q, v
+        x[2 * n : 3 * n] = self._input.Eval(context)[:n]
         x[-1] = t
         state.set_value(x)
         return EventStatus.Succeeded()
@@ -81,7 +85,7 @@ class TargetSmoother(LeafSystem):
         """(q, q', q'') at time t from the state at the last update."""
         x = context.get_discrete_state(self._state).value()
         n, w = self._n, self._w
-        q0, v0, u, t0 = x[:n], x[n: 2 * n], x[2 * n: 3 * n], x[-1]
+        q0, v0, u, t0 = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[-1]
         tau = max(t - t0, 0.0)
         e0 = q0 - u
         c = v0 + w * e0

@@ -152,10 +152,7 @@ class ScriptedStep(LeafSystem):
             motion = PostureShift(q_meas[qi], target[qi], t, cfg.shift_duration)
             new = _StepState(motion, StepPhase.SHIFT_BACK, SupportMode.DOUBLE)
             new.touchdown_time = t
-        elif (
-            plan.phase == StepPhase.WAIT_TOUCHDOWN
-            and t > plan.motion.end_time
-        ):
+        elif plan.phase == StepPhase.WAIT_TOUCHDOWN and t > plan.motion.end_time:
             new = _StepState(Hold(q_meas[qi]), StepPhase.FAILED, SupportMode.DOUBLE)
         elif plan.phase == StepPhase.SHIFT_BACK and t >= plan.motion.end_time:
             new = _StepState(Hold(plan.motion.q_end), StepPhase.STAND, SupportMode.DOUBLE)

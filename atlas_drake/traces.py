@@ -48,7 +48,10 @@ class Trace:
             raise KeyError(f"signal {signal!r} has no column {name!r}") from None
 
     def save(self, path: str | Path) -> None:
-        arrays = {"format_version": np.array(FORMAT_VERSION), "meta": np.array(json.dumps(self.meta))}
+        arrays = {
+            "format_version": np.array(FORMAT_VERSION),
+            "meta": np.array(json.dumps(self.meta)),
+        }
         for name, s in self.signals.items():
             arrays[f"{name}/times"] = s.times
             arrays[f"{name}/data"] = s.data
@@ -68,7 +71,9 @@ class Trace:
                 meta = json.loads(str(f["meta"]))
                 names = sorted({k.rsplit("/", 1)[0] for k in f.files if "/" in k})
                 signals = {
-                    n: Signal(f[f"{n}/times"], f[f"{n}/data"], tuple(str(c) for c in f[f"{n}/names"]))
+                    n: Signal(
+                        f[f"{n}/times"], f[f"{n}/data"], tuple(str(c) for c in f[f"{n}/names"])
+                    )
                     for n in names
                 }
         except TraceError:

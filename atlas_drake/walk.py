@@ -103,8 +103,12 @@ def walk(
     else:
         agents, results = make_agents(agent_seeds, pretrain=scenario.gait.pretrain)
         pretrain = {
-            name: {"sweeps": r.sweeps, "episodes": r.episodes, "converged": r.converged,
-                   "final_side": r.final_side}
+            name: {
+                "sweeps": r.sweeps,
+                "episodes": r.episodes,
+                "converged": r.converged,
+                "final_side": r.final_side,
+            }
             for name, r in results.items()
         }
     pretrain_wall = time.perf_counter() - start
@@ -139,8 +143,11 @@ def walk(
     summary["end_reason"] = (
         "interrupted" if interrupted else monitor.reason or "reached the time budget"
     )
-    files = {"summary": folder / "summary.json", "traces": folder / "traces.npz",
-             "weights": folder / "weights.json"}
+    files = {
+        "summary": folder / "summary.json",
+        "traces": folder / "traces.npz",
+        "weights": folder / "weights.json",
+    }
     trace.save(files["traces"])
     save_agents(agents, files["weights"])
     if plots:
@@ -216,8 +223,10 @@ class _Monitor:
         self._last_draw = time.perf_counter()
         frac = min(plan.steps_completed / max(self._steps, 1), 1.0)
         bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
-        line = (f"[{bar}] steps {plan.steps_completed}/{self._steps}  t = {t:6.2f} s  "
-                f"{plan.phase.name:<11}")
+        line = (
+            f"[{bar}] steps {plan.steps_completed}/{self._steps}  t = {t:6.2f} s  "
+            f"{plan.phase.name:<11}"
+        )
         if sys.stderr.isatty():
             print("\r" + line, end="", file=sys.stderr, flush=True)
         elif int(t) % 5 == 0:
@@ -245,13 +254,19 @@ def _trace(station, context, planner, safety, scenario, pretrain) -> Trace:
     meta = {
         "joint_names": joints,
         "effort_limits": model.effort_limits.tolist(),
-        "sole": {"x_min": SOLE.x_min, "x_max": SOLE.x_max, "y_outer": SOLE.y_outer,
-                 "y_inner": SOLE.y_inner, "z_sole": SOLE.z_sole},
+        "sole": {
+            "x_min": SOLE.x_min,
+            "x_max": SOLE.x_max,
+            "y_outer": SOLE.y_outer,
+            "y_inner": SOLE.y_inner,
+            "z_sole": SOLE.z_sole,
+        },
         "penalty_band_width": scenario.safety.penalty_band_width,
         "goal_tolerance": scenario.safety.goal_tolerance,
         "phases": planner.phase_log,
-        "sole_poses": [{"t": p["t"], "left": p["left"], "right": p["right"]}
-                       for p in planner.phase_log],
+        "sole_poses": [
+            {"t": p["t"], "left": p["left"], "right": p["right"]} for p in planner.phase_log
+        ],
         "steps": planner.steps_log,
         "episodes": [vars(e) for e in planner.episodes],
         "scenario_yaml": dump_scenario(scenario),
@@ -306,8 +321,7 @@ def summarize(trace, scenario, wall, pretrain_wall, station, planner, context) -
         "max_joint_tracking_error_deg": float(errors.max()),
         "rms_joint_tracking_error_deg": float(math.sqrt(np.mean(errors**2))),
         "controller_tick_us_median": float(np.median(ticks)) if ticks else None,
-        "controller_feasible_fraction": float(
-            trace.column("diagnostics", "feasible")[1].mean()),
+        "controller_feasible_fraction": float(trace.column("diagnostics", "feasible")[1].mean()),
         "agents": episodes,
         "action_map": scenario.gait.action_map,
         "controller": scenario.controller.mode,

@@ -23,7 +23,7 @@ G = 9.81
 
 
 def _diag(values):
-    return dict(zip(DIAGNOSTIC_NAMES, values))
+    return dict(zip(DIAGNOSTIC_NAMES, values, strict=True))
 
 
 def _make(atlas, mode="computed_torque"):
@@ -52,14 +52,20 @@ def _forward_dynamics(atlas, x, u, stance):
     Js, bias = [], []
     for side in stance:
         S = m.sole_frame(plant, side)
-        Js.append(plant.CalcJacobianSpatialVelocity(
-            ctx, JacobianWrtVariable.kV, S, np.zeros(3), plant.world_frame(), S))
-        bias.append(plant.CalcBiasSpatialAcceleration(
-            ctx, JacobianWrtVariable.kV, S, np.zeros(3), plant.world_frame(), S).get_coeffs())
+        Js.append(
+            plant.CalcJacobianSpatialVelocity(
+                ctx, JacobianWrtVariable.kV, S, np.zeros(3), plant.world_frame(), S
+            )
+        )
+        bias.append(
+            plant.CalcBiasSpatialAcceleration(
+                ctx, JacobianWrtVariable.kV, S, np.zeros(3), plant.world_frame(), S
+            ).get_coeffs()
+        )
     nv, k = plant.num_velocities(), 6 * len(stance)
     Jc = np.vstack(Js)
     # Joint damping acts in the plant too (and the controller compensates it).
-    v = x[plant.num_positions():]
+    v = x[plant.num_positions() :]
     damping = np.zeros(nv)
     for name in m.joint_names:
         joint = plant.GetJointByName(name, m.instance)
@@ -67,7 +73,7 @@ def _forward_dynamics(atlas, x, u, stance):
     KKT = np.block([[M, -Jc.T], [Jc, np.zeros((k, k))]])
     rhs = np.concatenate([B @ u - h - damping, -np.concatenate(bias)])
     sol = np.linalg.solve(KKT, rhs)
-    forces = {side: sol[nv + 6 * i: nv + 6 * (i + 1)] for i, side in enumerate(stance)}
+    forces = {side: sol[nv + 6 * i : nv + 6 * (i + 1)] for i, side in enumerate(stance)}
     return sol[:nv], forces, v
 
 
@@ -84,10 +90,20 @@ def _consistent(atlas, x, stance):
     plant, m = atlas.plant, atlas.model
     ctx = plant.CreateDefaultContext()
     plant.SetPositionsAndVelocities(ctx, x)
-    Jc = np.vstack([plant.CalcJacobianSpatialVelocity(
-        ctx, JacobianWrtVariable.kV, m.sole_frame(plant, s), np.zeros(3),
-        plant.world_frame(), plant.world_frame()) for s in stance])
-    v = x[plant.num_positions():]
+    Jc = np.vstack(
+        [
+            plant.CalcJacobianSpatialVelocity(
+                ctx,
+                JacobianWrtVariable.kV,
+                m.sole_frame(plant, s),
+                np.zeros(3),
+                plant.world_frame(),
+                plant.world_frame(),
+            )
+            for s in stance
+        ]
+    )
+    v = x[plant.num_positions() :]
     v = v - np.linalg.pinv(Jc) @ (Jc @ v)
     return np.concatenate([x[: plant.num_positions()], v])
 

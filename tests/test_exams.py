@@ -23,8 +23,12 @@ def test_stand_10_s():
 
 def test_computed_torque_tracks_better_than_pd_gravity(tracking):
     ct, pd = tracking["computed_torque"], tracking["pd_gravity"]
-    print("tracking RMS [deg]: computed_torque", ct["rms_joint_error_deg"],
-          "pd_gravity", pd["rms_joint_error_deg"])
+    print(
+        "tracking RMS [deg]: computed_torque",
+        ct["rms_joint_error_deg"],
+        "pd_gravity",
+        pd["rms_joint_error_deg"],
+    )
     assert not ct["fell"] and not pd["fell"]
     assert ct["rms_joint_error_deg"] < pd["rms_joint_error_deg"]
 

@@ -24,15 +24,23 @@ class Harness:
         sc.gait.action_map = action_map
         self.atlas, self.scenario = atlas, sc
         agents, _ = make_agents(np.random.SeedSequence(seed), pretrain=pretrain)
-        self.dut = GaitPlanner(atlas.plant, atlas.model, atlas.q_nominal, sc.gait, sc.safety,
-                               agents, np.random.default_rng(seed))
+        self.dut = GaitPlanner(
+            atlas.plant,
+            atlas.model,
+            atlas.q_nominal,
+            sc.gait,
+            sc.safety,
+            agents,
+            np.random.default_rng(seed),
+        )
         self.sim = Simulator(self.dut)
         self.ctx = self.sim.get_mutable_context()
         self.set_state(atlas.q_nominal)
         self.status = np.zeros(len(SAFETY_STATUS_NAMES))
         self.dut.GetInputPort("safety_status").FixValue(self.ctx, self.status)
         self.dut.GetInputPort("contact_results").FixValue(
-            self.ctx, AbstractValue.Make(ContactResults()))
+            self.ctx, AbstractValue.Make(ContactResults())
+        )
         self.sim.Initialize()
 
     def set_state(self, q):

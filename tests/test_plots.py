@@ -16,11 +16,16 @@ from atlas_drake.traces import Signal, Trace, TraceError, state_names
 DT = 0.02
 #: (phase, duration [s], stance during SWING) of a 2-step walk.
 SCHEDULE = (
-    (GaitPhase.SETTLE, 0.4, None), (GaitPhase.SHIFT, 1.0, None),
-    (GaitPhase.CONVERGE, 0.4, None), (GaitPhase.SWING, 1.0, "right"),
-    (GaitPhase.REANCHOR, 0.4, None), (GaitPhase.SHIFT, 1.0, None),
-    (GaitPhase.CONVERGE, 0.4, None), (GaitPhase.SWING, 1.0, "left"),
-    (GaitPhase.REANCHOR, 0.4, None), (GaitPhase.FINAL_SHIFT, 1.0, None),
+    (GaitPhase.SETTLE, 0.4, None),
+    (GaitPhase.SHIFT, 1.0, None),
+    (GaitPhase.CONVERGE, 0.4, None),
+    (GaitPhase.SWING, 1.0, "right"),
+    (GaitPhase.REANCHOR, 0.4, None),
+    (GaitPhase.SHIFT, 1.0, None),
+    (GaitPhase.CONVERGE, 0.4, None),
+    (GaitPhase.SWING, 1.0, "left"),
+    (GaitPhase.REANCHOR, 0.4, None),
+    (GaitPhase.FINAL_SHIFT, 1.0, None),
     (GaitPhase.STAND, 0.6, None),
 )
 STEP = 0.12
@@ -42,8 +47,9 @@ def synthetic_trace(joint_names, effort_limits, plant_state_names, seed=0) -> Tr
             goal = np.array(feet[ahead][:2])
         elif phase == GaitPhase.FINAL_SHIFT:
             goal = 0.5 * (np.array(feet["left"][:2]) + np.array(feet["right"][:2]))
-        phases.append({"t": t_now, "phase": phase.name, "goal_kind": "sole_centre",
-                       "goal_xy": goal.tolist()})
+        phases.append(
+            {"t": t_now, "phase": phase.name, "goal_kind": "sole_centre", "goal_xy": goal.tolist()}
+        )
         n = int(round(duration / DT))
         start = com.copy()
         mode = SupportMode.DOUBLE if stance is None else SupportMode[stance.upper()]
@@ -55,9 +61,17 @@ def synthetic_trace(joint_names, effort_limits, plant_state_names, seed=0) -> Tr
         if phase == GaitPhase.SWING:
             swing = "left" if stance == "right" else "right"
             feet[swing] = [feet[stance][0] + STEP, feet[swing][1], 0.0]
-            steps.append({"index": len(steps), "swing": swing, "stance": stance,
-                          "touchdown_time": t_now, "step_length_m": STEP,
-                          "landing_xy": feet[swing][:2], "stance_xy": feet[stance][:2]})
+            steps.append(
+                {
+                    "index": len(steps),
+                    "swing": swing,
+                    "stance": stance,
+                    "touchdown_time": t_now,
+                    "step_length_m": STEP,
+                    "landing_xy": feet[swing][:2],
+                    "stance_xy": feet[stance][:2],
+                }
+            )
     poses.append({"t": t_now, **{s: list(p) for s, p in feet.items()}})
 
     t = np.array([r[0] for r in rows])
@@ -102,15 +116,24 @@ def synthetic_trace(joint_names, effort_limits, plant_state_names, seed=0) -> Tr
         "approved_joint_targets": Signal(t, targets, tuple(target_names)),
     }
     episodes = [
-        {"agent": AGENT_NAMES[i % 3], "start_time": 0.5 * i, "end_time": 0.5 * i + 0.4,
-         "steps": 5 + i, "episode_return": 20.0 - 0.001 * (5 + i) - (10.0 if i == 4 else 0.0),
-         "reached_goal": i != 4}
+        {
+            "agent": AGENT_NAMES[i % 3],
+            "start_time": 0.5 * i,
+            "end_time": 0.5 * i + 0.4,
+            "steps": 5 + i,
+            "episode_return": 20.0 - 0.001 * (5 + i) - (10.0 if i == 4 else 0.0),
+            "reached_goal": i != 4,
+        }
         for i in range(7)
     ]
     meta = {
-        "joint_names": list(joint_names), "effort_limits": limits.tolist(),
+        "joint_names": list(joint_names),
+        "effort_limits": limits.tolist(),
         "sole": {k: getattr(SOLE, k) for k in ("x_min", "x_max", "y_outer", "y_inner", "z_sole")},
-        "sole_poses": poses, "steps": steps, "episodes": episodes, "phases": phases,
+        "sole_poses": poses,
+        "steps": steps,
+        "episodes": episodes,
+        "phases": phases,
         "penalty_band_width": 0.02,
     }
     return Trace(signals, meta)
@@ -118,8 +141,9 @@ def synthetic_trace(joint_names, effort_limits, plant_state_names, seed=0) -> Tr
 
 @pytest.fixture(scope="module")
 def trace(atlas) -> Trace:
-    return synthetic_trace(atlas.model.joint_names, atlas.model.effort_limits,
-                           state_names(atlas.plant))
+    return synthetic_trace(
+        atlas.model.joint_names, atlas.model.effort_limits, state_names(atlas.plant)
+    )
 
 
 def _check_pngs(paths, names):
@@ -145,12 +169,15 @@ def test_missing_episodes_skips_only_that_figure(trace, tmp_path):
     _check_pngs(paths, set(plots.FIGURES) - {"agent_returns.png"})
 
 
-@pytest.mark.parametrize("key, figures", [
-    ("sole_poses", (plots.plot_footprints, plots.plot_shift_paths)),
-    ("phases", (plots.plot_shift_paths,)),
-    ("effort_limits", (plots.plot_torques,)),
-    ("episodes", (plots.plot_returns,)),
-])
+@pytest.mark.parametrize(
+    "key, figures",
+    [
+        ("sole_poses", (plots.plot_footprints, plots.plot_shift_paths)),
+        ("phases", (plots.plot_shift_paths,)),
+        ("effort_limits", (plots.plot_torques,)),
+        ("episodes", (plots.plot_returns,)),
+    ],
+)
 def test_figures_raise_missing_trace_data(trace, key, figures):
     partial = Trace(trace.signals, {k: v for k, v in trace.meta.items() if k != key})
     for plot in figures:
@@ -169,8 +196,9 @@ def test_without_planner_status_phases_come_from_meta(trace):
 
 
 def test_malformed_meta_is_skipped_with_a_warning(trace, tmp_path, monkeypatch):
-    monkeypatch.setattr(plots, "FIGURES", {k: plots.FIGURES[k] for k in (
-        "agent_returns.png", "support_margin.png")})
+    monkeypatch.setattr(
+        plots, "FIGURES", {k: plots.FIGURES[k] for k in ("agent_returns.png", "support_margin.png")}
+    )
     meta = dict(trace.meta, episodes=[{"start_time": 0.0}])  # no "agent"
     with pytest.warns(UserWarning, match="agent_returns.png skipped: malformed"):
         paths = plots.save_all(Trace(trace.signals, meta), tmp_path, dpi=DPI)
@@ -184,8 +212,7 @@ def test_shift_paths_use_first_and_last_shift(trace):
     np.testing.assert_allclose(windows[1]["goal"], [STEP, 0.1])  # the landed left sole
     assert windows[0]["start"] < windows[0]["end"] < windows[0]["converged"]
     fig = plots.plot_shift_paths(trace)
-    assert len(fig.axes) == 2 and all("path length / straight" in a.get_title()
-                                      for a in fig.axes)
+    assert len(fig.axes) == 2 and all("path length / straight" in a.get_title() for a in fig.axes)
 
 
 def test_tracking_errors_pair_targets_with_state_columns(trace):

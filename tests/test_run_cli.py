@@ -9,7 +9,10 @@ import pytest
 def _run(*args, cwd=None):
     return subprocess.run(
         [sys.executable, "-m", "atlas_drake.run", *args],
-        capture_output=True, text=True, timeout=120, cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=cwd,
     )
 
 

@@ -417,9 +417,7 @@ def test_unactuated_robot_falls_and_the_simulation_stops():
     # Thresholds out of the way: only the body-contact rule can fire.
     config = SafetyConfig(fall_pelvis_height=0.0, fall_com_outside_distance=10.0)
     body_ids = non_sole_geometry_ids(plant, scene_graph, model)
-    safety = builder.AddNamedSystem(
-        "safety", SupportPolygonSafety(plant, model, config, body_ids)
-    )
+    safety = builder.AddNamedSystem("safety", SupportPolygonSafety(plant, model, config, body_ids))
     zero = builder.AddSystem(ConstantVectorSource(np.zeros(30)))
     mode = builder.AddSystem(ConstantVectorSource([0.0]))
     proposal = builder.AddSystem(ConstantVectorSource(_targets(q0[model.q_index])))
@@ -427,9 +425,7 @@ def test_unactuated_robot_falls_and_the_simulation_stops():
     builder.Connect(plant.get_state_output_port(), safety.GetInputPort("estimated_state"))
     builder.Connect(mode.get_output_port(), safety.GetInputPort("support_mode"))
     builder.Connect(proposal.get_output_port(), safety.GetInputPort("proposed_joint_targets"))
-    builder.Connect(
-        plant.get_contact_results_output_port(), safety.GetInputPort("contact_results")
-    )
+    builder.Connect(plant.get_contact_results_output_port(), safety.GetInputPort("contact_results"))
     log = LogVectorOutput(safety.GetOutputPort("safety_status"), builder, 0.01)
     diagram = builder.Build()
     simulator = Simulator(diagram)

@@ -9,16 +9,23 @@ from atlas_drake.smoother import TargetSmoother
 
 @pytest.fixture
 def dut(atlas):
-    return TargetSmoother(atlas.model, natural_frequency=10.0, period=0.005,
-                          nq=atlas.plant.num_positions())
+    return TargetSmoother(
+        atlas.model, natural_frequency=10.0, period=0.005, nq=atlas.plant.num_positions()
+    )
 
 
 def _run(dut, atlas, target_q, duration, x=None):
     sim = Simulator(dut)
     ctx = sim.get_mutable_context()
-    x = np.concatenate([atlas.q_nominal, np.zeros(atlas.plant.num_velocities())]) if x is None else x
+    x = (
+        np.concatenate([atlas.q_nominal, np.zeros(atlas.plant.num_velocities())])
+        if x is None
+        else x
+    )
     dut.GetInputPort("estimated_state").FixValue(ctx, x)
-    dut.GetInputPort("approved_joint_targets").FixValue(ctx, np.concatenate([target_q, np.zeros(30)]))
+    dut.GetInputPort("approved_joint_targets").FixValue(
+        ctx, np.concatenate([target_q, np.zeros(30)])
+    )
     sim.Initialize()
     sim.AdvanceTo(duration)
     return sim, ctx

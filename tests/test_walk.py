@@ -34,16 +34,26 @@ def test_two_steps_walked_safely(two_steps):
 def test_run_folder_contents(two_steps):
     result, folder = two_steps
     summary = json.loads((folder / "summary.json").read_text())
-    for key in ("steps_completed", "fell", "distance_m", "sim_time_s", "wall_time_s",
-                "realtime_factor", "min_support_margin_m", "vetoed_actions",
-                "max_joint_tracking_error_deg", "controller_tick_us_median", "scenario", "seed"):
+    for key in (
+        "steps_completed",
+        "fell",
+        "distance_m",
+        "sim_time_s",
+        "wall_time_s",
+        "realtime_factor",
+        "min_support_margin_m",
+        "vetoed_actions",
+        "max_joint_tracking_error_deg",
+        "controller_tick_us_median",
+        "scenario",
+        "seed",
+    ):
         assert key in summary, key
     trace = Trace.load(folder / "traces.npz")
     for signal in ("state", "actuation", "targets", "safety_status", "planner_status"):
         assert signal in trace.signals and len(trace.signals[signal].times) > 100
     t, margin = trace.column("safety_status", "margin")
-    assert np.all(np.diff(t) > 0) and margin.min() == pytest.approx(
-        summary["min_support_margin_m"])
+    assert np.all(np.diff(t) > 0) and margin.min() == pytest.approx(summary["min_support_margin_m"])
     assert len(trace.meta["steps"]) == 2
     pngs = sorted(p.name for p in (folder / "plots").glob("*.png"))
     assert len(pngs) >= 6, pngs

@@ -91,8 +91,14 @@ SOLE_PREFIX = {"l_foot": "l_foot_sole_", "r_foot": "r_foot_sole_"}
 
 def rpy_to_R(rpy) -> np.ndarray:
     r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p),
-                              math.cos(y), math.sin(y))
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
     rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
     ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
     rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
@@ -206,9 +212,13 @@ def read_inertial(link: ET.Element) -> Inertial | None:
     origin = Pose.from_origin(elem.find("origin"))
     ia = elem.find("inertia").attrib
     g = {k: float(ia.get(k, "0")) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
-    I_o = np.array([[g["ixx"], g["ixy"], g["ixz"]],
-                    [g["ixy"], g["iyy"], g["iyz"]],
-                    [g["ixz"], g["iyz"], g["izz"]]])
+    I_o = np.array(
+        [
+            [g["ixx"], g["ixy"], g["ixz"]],
+            [g["ixy"], g["iyy"], g["iyz"]],
+            [g["ixz"], g["iyz"], g["izz"]],
+        ]
+    )
     return Inertial(
         mass=float(mass_text),
         com=origin.p.copy(),
@@ -216,8 +226,7 @@ def read_inertial(link: ET.Element) -> Inertial | None:
         mass_text=mass_text,
         origin_xyz=origin.xyz(),
         origin_rpy=origin.rpy(),
-        inertia_attrs={k: ia.get(k, "0") for k in
-                       ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")},
+        inertia_attrs={k: ia.get(k, "0") for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")},
     )
 
 
@@ -242,9 +251,17 @@ class Reference:
 def read_reference(path: Path) -> Reference:
     root = ET.parse(path).getroot()
     links = {e.get("name"): e for e in root.findall("link")}
-    joints = [Joint(e.get("name"), e.get("type"), e.find("parent").get("link"),
-                    e.find("child").get("link"), Pose.from_origin(e.find("origin")), e)
-              for e in root.findall("joint")]
+    joints = [
+        Joint(
+            e.get("name"),
+            e.get("type"),
+            e.find("parent").get("link"),
+            e.find("child").get("link"),
+            Pose.from_origin(e.find("origin")),
+            e,
+        )
+        for e in root.findall("joint")
+    ]
     frames = root.findall("frame")
     trans = [t.find("joint").get("name") for t in root.findall("transmission")]
     return Reference(links, joints, frames, trans)
@@ -321,15 +338,17 @@ def sphere(name, radius, xyz=(0, 0, 0), material=None) -> Shape:
 
 
 def cylinder(name, radius, length, xyz=(0, 0, 0), axis="z", material=None) -> Shape:
-    return Shape(name, "cylinder", (radius, length), np.array(xyz, float),
-                 _R_z_to(_UNIT[axis]), material)
+    return Shape(
+        name, "cylinder", (radius, length), np.array(xyz, float), _R_z_to(_UNIT[axis]), material
+    )
 
 
 def _between(kind, name, p0, p1, radius, material):
     p0, p1 = np.array(p0, float), np.array(p1, float)
     d = p1 - p0
-    return Shape(name, kind, (radius, float(np.linalg.norm(d))), (p0 + p1) / 2,
-                 _R_z_to(d), material)
+    return Shape(
+        name, kind, (radius, float(np.linalg.norm(d))), (p0 + p1) / 2, _R_z_to(d), material
+    )
 
 
 def capsule(name, p0, p1, radius, material=None) -> Shape:
@@ -341,8 +360,13 @@ def cylinder_between(name, p0, p1, radius, material=None) -> Shape:
     return _between("cylinder", name, p0, p1, radius, material)
 
 
-DG, BK, SV, OR, LN = ("atlas_dark_grey", "atlas_black", "atlas_silver", "atlas_orange",
-                      "atlas_lens")
+DG, BK, SV, OR, LN = (
+    "atlas_dark_grey",
+    "atlas_black",
+    "atlas_silver",
+    "atlas_orange",
+    "atlas_lens",
+)
 
 # Geometry per link: {"visual": [...], "collision": [...]}. Coordinates are in the
 # link frame (the frame of the joint that moves the link). Look at the reference's
@@ -379,17 +403,30 @@ GEOMETRY: dict[str, dict[str, list[Shape]]] = {
             box_span("utorso_chest_plate", (0.17, -0.11, 0.18), (0.182, 0.11, 0.42), BK),
             box_span("utorso_backpack", (-0.33, -0.17, 0.03), (-0.10, 0.17, 0.52), BK),
             box_span("utorso_backpack_panel", (-0.342, -0.12, 0.12), (-0.33, 0.12, 0.44), OR),
-            cylinder_between("utorso_shoulder_yoke", (0.1406, -0.2256, 0.47),
-                             (0.1406, 0.2256, 0.47), 0.035, SV),
+            cylinder_between(
+                "utorso_shoulder_yoke", (0.1406, -0.2256, 0.47), (0.1406, 0.2256, 0.47), 0.035, SV
+            ),
             box_span("utorso_neck_mount", (0.17, -0.05, 0.44), (0.23, 0.05, 0.57), BK),
-            cylinder_between("utorso_sa_post_left", (0.155, 0.121, 0.50),
-                             (0.155, 0.121, 0.77), 0.008, SV),
-            cylinder_between("utorso_sa_post_right", (0.155, -0.121, 0.50),
-                             (0.155, -0.121, 0.77), 0.008, SV),
-            box("utorso_sa_camera_left", (0.035, 0.035, 0.03), (0.155, 0.121, 0.785), BK,
-                rpy=(0, 0, 1.309)),
-            box("utorso_sa_camera_right", (0.035, 0.035, 0.03), (0.155, -0.121, 0.785), BK,
-                rpy=(0, 0, -1.309)),
+            cylinder_between(
+                "utorso_sa_post_left", (0.155, 0.121, 0.50), (0.155, 0.121, 0.77), 0.008, SV
+            ),
+            cylinder_between(
+                "utorso_sa_post_right", (0.155, -0.121, 0.50), (0.155, -0.121, 0.77), 0.008, SV
+            ),
+            box(
+                "utorso_sa_camera_left",
+                (0.035, 0.035, 0.03),
+                (0.155, 0.121, 0.785),
+                BK,
+                rpy=(0, 0, 1.309),
+            ),
+            box(
+                "utorso_sa_camera_right",
+                (0.035, 0.035, 0.03),
+                (0.155, -0.121, 0.785),
+                BK,
+                rpy=(0, 0, -1.309),
+            ),
         ],
         "collision": [
             box_span("utorso_chest_collision", (-0.10, -0.17, -0.02), (0.19, 0.17, 0.52)),
@@ -466,8 +503,7 @@ GEOMETRY: dict[str, dict[str, list[Shape]]] = {
             cylinder("r_hand_force_torque_disk", 0.045, 0.02, (0.0, -0.1245, 0.0), "y", SV),
             box_span("r_hand_palm", (-0.045, -0.195, -0.03), (0.045, -0.135, 0.03), DG),
         ],
-        "collision": [box_span("r_hand_collision", (-0.048, -0.20, -0.045),
-                               (0.048, -0.02, 0.045))],
+        "collision": [box_span("r_hand_collision", (-0.048, -0.20, -0.045), (0.048, -0.02, 0.045))],
     },
     # ---- right leg (mirrored to the left) ----
     # r_uglut: hip yaw actuator at the origin (pelvis y = -0.089).
@@ -479,8 +515,7 @@ GEOMETRY: dict[str, dict[str, list[Shape]]] = {
     "r_lglut": {
         "visual": [
             cylinder("r_lglut_hpx_actuator", 0.045, 0.13, (0.0, 0.0, -0.03), "x", BK),
-            capsule("r_lglut_bracket", (0.01, -0.005, -0.03), (0.05, -0.0225, -0.066), 0.04,
-                    DG),
+            capsule("r_lglut_bracket", (0.01, -0.005, -0.03), (0.05, -0.0225, -0.066), 0.04, DG),
         ],
         "collision": [],
     },
@@ -489,8 +524,13 @@ GEOMETRY: dict[str, dict[str, list[Shape]]] = {
         "visual": [
             cylinder("r_uleg_hpy_actuator", 0.06, 0.13, (0.0, 0.0, 0.0), "y", SV),
             capsule("r_uleg_thigh", (0.0, 0.0, -0.05), (-0.045, 0.0, -0.32), 0.072, DG),
-            box("r_uleg_shield", (0.10, 0.012, 0.16), (-0.02, -0.074, -0.19), OR,
-                rpy=(0.0, 0.165, 0.0)),
+            box(
+                "r_uleg_shield",
+                (0.10, 0.012, 0.16),
+                (-0.02, -0.074, -0.19),
+                OR,
+                rpy=(0.0, 0.165, 0.0),
+            ),
         ],
         "collision": [
             capsule("r_uleg_collision", (0.0, 0.0, -0.04), (-0.045, 0.0, -0.32), 0.075),
@@ -502,10 +542,12 @@ GEOMETRY: dict[str, dict[str, list[Shape]]] = {
         "visual": [
             cylinder("r_lleg_kny_actuator", 0.058, 0.12, (0.0, 0.0, 0.0), "y", SV),
             capsule("r_lleg_shin", (0.0, 0.0, -0.04), (0.0, 0.0, -0.28), 0.058, DG),
-            cylinder_between("r_lleg_ankle_rod_inner", (-0.03, 0.035, -0.24),
-                             (-0.03, 0.035, -0.40), 0.012, SV),
-            cylinder_between("r_lleg_ankle_rod_outer", (-0.03, -0.035, -0.24),
-                             (-0.03, -0.035, -0.40), 0.012, SV),
+            cylinder_between(
+                "r_lleg_ankle_rod_inner", (-0.03, 0.035, -0.24), (-0.03, 0.035, -0.40), 0.012, SV
+            ),
+            cylinder_between(
+                "r_lleg_ankle_rod_outer", (-0.03, -0.035, -0.24), (-0.03, -0.035, -0.40), 0.012, SV
+            ),
         ],
         "collision": [
             capsule("r_lleg_collision", (0.0, 0.0, -0.03), (0.0, 0.0, -0.28), 0.06),
@@ -519,8 +561,7 @@ GEOMETRY: dict[str, dict[str, list[Shape]]] = {
     # r_foot: the sole box's bottom face is the contact plane z = -0.07645; its x/y
     # extent is that of the reference contact points (filled in by the script).
     "r_foot": {
-        "visual": [box_span("r_foot_ankle_block", (-0.045, -0.04, -0.05), (0.045, 0.04, 0.0),
-                            BK)],
+        "visual": [box_span("r_foot_ankle_block", (-0.045, -0.04, -0.05), (0.045, 0.04, 0.0), BK)],
         "collision": [],
     },
 }
@@ -609,12 +650,16 @@ def build(ref: Reference):
                 raise ValueError(f"{name} is massive but matches DROP_FRAME_RE")
             dropped.append(name)
             continue
-        note = f"lumped sensor link, {inert.mass:g} kg" if inert and inert.mass > 0 else (
-            "massless link")
+        note = (
+            f"lumped sensor link, {inert.mass:g} kg"
+            if inert and inert.mass > 0
+            else ("massless link")
+        )
         frames.append(FrameOut(name, host, X, note))
     for f in ref.frames:
-        frames.append(FrameOut(f.get("name"), f.get("link"), Pose.from_origin(f),
-                               "frame of the reference"))
+        frames.append(
+            FrameOut(f.get("name"), f.get("link"), Pose.from_origin(f), "frame of the reference")
+        )
 
     inertials = {}
     for n in LINK_ORDER:
@@ -647,8 +692,16 @@ def build(ref: Reference):
         raise ValueError("not every revolute joint has a transmission")
 
     geometry = make_geometry(revolute, soles)
-    return dict(revolute=revolute, inertials=inertials, lumped=lumped, frames=frames,
-                dropped=dropped, soles=soles, order=order, geometry=geometry)
+    return dict(
+        revolute=revolute,
+        inertials=inertials,
+        lumped=lumped,
+        frames=frames,
+        dropped=dropped,
+        soles=soles,
+        order=order,
+        geometry=geometry,
+    )
 
 
 def link_rotations_at_zero(revolute: list[Joint]) -> dict[str, np.ndarray]:
@@ -669,8 +722,10 @@ def link_rotations_at_zero(revolute: list[Joint]) -> dict[str, np.ndarray]:
 
 
 def make_geometry(revolute: list[Joint], soles) -> dict[str, dict[str, list[Shape]]]:
-    geo = {n: {"visual": list(g["visual"]), "collision": list(g["collision"])}
-           for n, g in GEOMETRY.items()}
+    geo = {
+        n: {"visual": list(g["visual"]), "collision": list(g["collision"])}
+        for n, g in GEOMETRY.items()
+    }
     # Foot boxes from the contact-point extent: bottom face exactly on the sole plane.
     for foot in ("r_foot",):
         pts = np.array([parse_vec(s.xyz_text) for s in soles[foot]])
@@ -680,8 +735,12 @@ def make_geometry(revolute: list[Joint], soles) -> dict[str, dict[str, list[Shap
             raise ValueError(f"{foot}: sole points are not coplanar in z")
         geo[foot]["visual"] += [
             box_span(f"{foot}_base", (lo[0], lo[1], z), (hi[0], hi[1], z + 0.02), BK),
-            box_span(f"{foot}_upper", (lo[0] + 0.01, lo[1] + 0.008, z + 0.02),
-                     (hi[0] - 0.025, hi[1] - 0.008, z + 0.045), DG),
+            box_span(
+                f"{foot}_upper",
+                (lo[0] + 0.01, lo[1] + 0.008, z + 0.02),
+                (hi[0] - 0.025, hi[1] - 0.008, z + 0.045),
+                DG,
+            ),
         ]
     # Mirror the right side to the left: S = R_L^T M R_R with M the y-reflection.
     R0 = link_rotations_at_zero(revolute)
@@ -690,20 +749,27 @@ def make_geometry(revolute: list[Joint], soles) -> dict[str, dict[str, list[Shap
         lname = "l_" + rname[2:]
         S = R0[lname].T @ M @ R0[rname]
         S[np.abs(S) < 1e-12] = 0.0
-        geo[lname] = {role: [s.mirrored(S, "l_" + s.name[2:]) for s in shapes]
-                      for role, shapes in geo[rname].items()}
+        geo[lname] = {
+            role: [s.mirrored(S, "l_" + s.name[2:]) for s in shapes]
+            for role, shapes in geo[rname].items()
+        }
         # The left foot box must span the left contact points (the reference's y
         # values are not exactly mirrored), so rebuild it from the left points.
         if lname == "l_foot":
             pts = np.array([parse_vec(s.xyz_text) for s in soles[lname]])
             lo, hi = pts.min(axis=0), pts.max(axis=0)
             z = lo[2]
-            keep = [s for s in geo[lname]["visual"] if s.name not in
-                    ("l_foot_base", "l_foot_upper")]
+            keep = [
+                s for s in geo[lname]["visual"] if s.name not in ("l_foot_base", "l_foot_upper")
+            ]
             geo[lname]["visual"] = keep + [
                 box_span("l_foot_base", (lo[0], lo[1], z), (hi[0], hi[1], z + 0.02), BK),
-                box_span("l_foot_upper", (lo[0] + 0.01, lo[1] + 0.008, z + 0.02),
-                         (hi[0] - 0.025, hi[1] - 0.008, z + 0.045), DG),
+                box_span(
+                    "l_foot_upper",
+                    (lo[0] + 0.01, lo[1] + 0.008, z + 0.02),
+                    (hi[0] - 0.025, hi[1] - 0.008, z + 0.045),
+                    DG,
+                ),
             ]
     missing = set(LINK_ORDER) - set(geo)
     if missing:
@@ -807,15 +873,20 @@ def write_urdf(model, reference_path: Path) -> str:
             w(f'      <origin xyz="{inert.origin_xyz}" rpy="{inert.origin_rpy}"/>')
             w(f'      <mass value="{inert.mass_text}"/>')
             a = inert.inertia_attrs
-            w("      <inertia " + " ".join(f'{k}="{a[k]}"' for k in
-                                         ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")) + "/>")
+            w(
+                "      <inertia "
+                + " ".join(f'{k}="{a[k]}"' for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))
+                + "/>"
+            )
         else:
             w(f"      <!-- composite of {n} and {len(lumped[n])} sensor links (see header) -->")
             w(f'      <origin xyz="{fmt_vec(inert.com)}" rpy="0 0 0"/>')
             w(f'      <mass value="{fmt(inert.mass)}"/>')
             J = inert.I_com
-            w(f'      <inertia ixx="{fmt(J[0, 0])}" ixy="{fmt(J[0, 1])}" ixz="{fmt(J[0, 2])}"'
-              f' iyy="{fmt(J[1, 1])}" iyz="{fmt(J[1, 2])}" izz="{fmt(J[2, 2])}"/>')
+            w(
+                f'      <inertia ixx="{fmt(J[0, 0])}" ixy="{fmt(J[0, 1])}" ixz="{fmt(J[0, 2])}"'
+                f' iyy="{fmt(J[1, 1])}" iyz="{fmt(J[1, 2])}" izz="{fmt(J[2, 2])}"/>'
+            )
         w("    </inertial>")
         for s in geo[n]["visual"]:
             w(f'    <visual name="{s.name}">')
@@ -847,19 +918,22 @@ def write_urdf(model, reference_path: Path) -> str:
         w(f'    <child link="{j.child}"/>')
         w(f'    <origin xyz="{j.origin.xyz()}" rpy="{j.origin.rpy()}"/>')
         w(f'    <axis xyz="{axis}"/>')
-        w(f'    <limit lower="{lim["lower"]}" upper="{lim["upper"]}" effort="{lim["effort"]}"'
-          f' velocity="{lim["velocity"]}"/>')
+        w(
+            f'    <limit lower="{lim["lower"]}" upper="{lim["upper"]}" effort="{lim["effort"]}"'
+            f' velocity="{lim["velocity"]}"/>'
+        )
         if dyn is not None:
-            w(f'    <dynamics damping="{dyn.get("damping", "0")}"'
-              f' friction="{dyn.get("friction", "0")}"/>')
+            w(
+                f'    <dynamics damping="{dyn.get("damping", "0")}"'
+                f' friction="{dyn.get("friction", "0")}"/>'
+            )
         w("  </joint>")
     w("")
 
     w("  <!-- Named frames: sensor links of the reference and its own frames. -->")
     for f in frames:
         w(f"  <!-- {f.note} -->")
-        w(f'  <frame name="{f.name}" link="{f.link}" xyz="{f.pose.xyz()}"'
-          f' rpy="{f.pose.rpy()}"/>')
+        w(f'  <frame name="{f.name}" link="{f.link}" xyz="{f.pose.xyz()}" rpy="{f.pose.rpy()}"/>')
     w("")
 
     w("  <!-- One transmission per revolute joint; this order is Drake's actuator order. -->")
@@ -888,22 +962,27 @@ def read_mass_text(model, link: str) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--reference", type=Path, required=True,
-                    help="path to Drake's atlas_minimal_contact.urdf")
+    ap.add_argument(
+        "--reference", type=Path, required=True, help="path to Drake's atlas_minimal_contact.urdf"
+    )
     ap.add_argument("--out", type=Path, required=True, help="URDF to write")
     args = ap.parse_args(argv)
 
     ref = read_reference(args.reference)
     model = build(ref)
     model["reference_mass_text"] = {
-        n: ref.links[n].find("inertial/mass").get("value") for n in LINK_ORDER}
+        n: ref.links[n].find("inertial/mass").get("value") for n in LINK_ORDER
+    }
     text = write_urdf(model, args.reference)
     ET.fromstring(text)  # well-formed XML (e.g. no "--" inside comments)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(text)
     total = sum(i.mass for i in model["inertials"].values())
-    print(f"wrote {args.out}: {len(LINK_ORDER)} links, {len(model['revolute'])} joints, "
-          f"{len(model['frames'])} frames, total mass {total:.9g} kg", file=sys.stderr)
+    print(
+        f"wrote {args.out}: {len(LINK_ORDER)} links, {len(model['revolute'])} joints, "
+        f"{len(model['frames'])} frames, total mass {total:.9g} kg",
+        file=sys.stderr,
+    )
     return 0
 
 
