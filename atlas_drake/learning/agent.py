@@ -169,6 +169,25 @@ class AgentParameters:
         return self.alpha0 * (1.0 + visits / self.alpha_half_visits) ** -self.alpha_power
 
 
+def add_step(w: list, step: float, sagittal: bool, frontal: bool, punished: bool) -> None:
+    """``w += step * f(s, a)`` for the 5 binary features (f1/f2 by ``sagittal``, f3/f4
+    by ``frontal``, f5 by ``punished``)."""
+    w[0 if sagittal else 1] += step
+    w[2 if frontal else 3] += step
+    if punished:
+        w[4] += step
+
+
+def record_visit(visits, punished_counts, flag, bonus, i: int, punished: bool, k: float) -> None:
+    """Counts one more visit of Q-state i (and its punishment) and refreshes the cached
+    punishment memory and exploration bonus ``k / n`` of that Q-state."""
+    visits[i] += 1
+    if punished:
+        punished_counts[i] += 1
+    flag[i] = 2 * punished_counts[i] >= visits[i]
+    bonus[i] = k / visits[i]
+
+
 class ApproximateQAgent:
     """Approximate Q-learning over the 66 compass states and 8 actions (module doc).
 
@@ -315,22 +334,10 @@ class ApproximateQAgent:
         rates = self._rates
         if n >= len(rates):
             rates.extend(p.learning_rate(m) for m in range(len(rates), 2 * n + 64))
-        step = rates[n] * difference
-        if sagittal:
-            w[0] += step
-        else:
-            w[1] += step
-        if frontal:
-            w[2] += step
-        else:
-            w[3] += step
-        n += 1
-        self._visits[i] = n
-        if f5:
-            w[4] += step
-            self._punished[i] += 1
-        self._flag[i] = 2 * self._punished[i] >= n
-        self._bonus[i] = p.exploration_bonus / n
+        add_step(w, rates[n] * difference, sagittal, frontal, f5)
+        record_visit(
+            self._visits, self._punished, self._flag, self._bonus, i, f5, p.exploration_bonus
+        )
         return difference
 
     def _q_row(self, state: int) -> list[float]:

@@ -41,7 +41,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .agent import _COMBO, REWARD_GOAL, REWARD_PENALTY, REWARD_STEP, ApproximateQAgent
+from .agent import (
+    _COMBO,
+    REWARD_GOAL,
+    REWARD_PENALTY,
+    REWARD_STEP,
+    ApproximateQAgent,
+    add_step,
+    record_visit,
+)
 from .compass import (
     ACTION_DISPLACEMENTS,
     GOAL,
@@ -446,22 +454,8 @@ def _fused_episode(
             n = visits[i]
             if n >= len(rates):
                 rates.extend(learning_rate(m) for m in range(len(rates), 2 * n + 64))
-            step = rates[n] * difference
-            if sagittal:
-                w[0] += step
-            else:
-                w[1] += step
-            if frontal:
-                w[2] += step
-            else:
-                w[3] += step
-            n += 1
-            visits[i] = n
-            if punished:
-                w[4] += step
-                punished_counts[i] += 1
-            flag[i] = 2 * punished_counts[i] >= n
-            bonus[i] = bonus_k / n
+            add_step(w, rates[n] * difference, sagittal, frontal, punished)
+            record_visit(visits, punished_counts, flag, bonus, i, punished, bonus_k)
         state = next_state
         if terminated or steps >= max_steps:
             break
