@@ -621,6 +621,10 @@ class GaitPlanner(LeafSystem):
         plan.agent, plan.pending = None, None
         plan.v_cmd = np.zeros_like(plan.v_cmd)
 
+    def plan(self, context) -> "_Plan":
+        """The phase machine's state in a (planner) context: phase, steps_completed, ..."""
+        return self._plan_of(context)
+
     def message(self, context) -> str:
         """Why the planner stopped ('' when it did not)."""
         return self._plan_of(context).message

@@ -202,7 +202,7 @@ class _Monitor:
         status = self._safety.GetOutputPort("safety_status").Eval(
             self._safety.GetMyContextFromRoot(root_context)
         )
-        plan = self._planner._plan_of(self._planner.GetMyContextFromRoot(root_context))
+        plan = self._planner.plan(self._planner.GetMyContextFromRoot(root_context))
         if self._progress and time.perf_counter() - self._last_draw > 0.5:
             self._draw(t, plan)
         if status[self._fallen] > 0.5:

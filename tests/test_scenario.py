@@ -52,3 +52,12 @@ def test_bad_input_is_one_line_error(text, fragment):
 def test_missing_file():
     with pytest.raises(ScenarioError, match="not found"):
         load_scenario("/nonexistent/scenario.yaml")
+
+
+def test_example_scenarios_load():
+    from pathlib import Path
+
+    examples = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.yaml"))
+    assert examples
+    for path in examples:
+        load_scenario(path)
