@@ -63,6 +63,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from atlas_drake import safety as geometry
 from atlas_drake.control import SupportMode
 from atlas_drake.kinematics import (
+    PostureError,
     PostureSolver,
     PostureTasks,
     SwingPlan,
@@ -309,6 +310,17 @@ class GaitPlanner(LeafSystem):
         return EventStatus.Succeeded()
 
     def _update(self, context, state):
+        try:
+            return self._advance(context, state)
+        except PostureError as e:
+            # A swing, re-anchor or base placement with no solution: stop and stand.
+            plan = copy.copy(self._plan_of(context))
+            self._stop(plan, context.get_time(), f"no posture for the targets ({e})")
+            self._log_phase(plan, context.get_time())
+            state.get_mutable_abstract_state(int(self._plan)).set_value(plan)
+            return EventStatus.Succeeded()
+
+    def _advance(self, context, state):
         t = context.get_time()
         plan = copy.copy(self._plan_of(context))
         x = self._state_port.Eval(context)
@@ -508,16 +520,19 @@ class GaitPlanner(LeafSystem):
             elif status[_S["in_penalty"]] > 0.5 and not macro.reverse:
                 punished = True
             elif macro.ticks_left > 0 and not self._in_goal(plan, plan.q_cmd):
-                q_new = self._map.apply(
-                    plan.q_cmd,
-                    macro.action,
-                    stance,
-                    self._context,
-                    self._plant,
-                    self._model,
-                    self._increment(stance),
-                )
-                if self._reachable(q_new, stance):
+                try:
+                    q_new = self._map.apply(
+                        plan.q_cmd,
+                        macro.action,
+                        stance,
+                        self._context,
+                        self._plant,
+                        self._model,
+                        self._increment(stance),
+                    )
+                except PostureError:  # no posture does it: refused like a joint limit
+                    q_new = None
+                if q_new is not None and self._reachable(q_new, stance):
                     macro.q_last_approved, plan.q_cmd = plan.q_cmd, q_new
                     macro.ticks_left -= 1
                     if macro.ticks_left > 0 and not self._in_goal(plan, plan.q_cmd):

@@ -125,12 +125,14 @@ def walk(
     simulator.set_monitor(monitor)
     if station.visualizer is not None:
         station.visualizer.StartRecording(False)
-    interrupted = False
+    interrupted, error = False, ""
     start = time.perf_counter()
     try:
         simulator.AdvanceTo(duration)
     except KeyboardInterrupt:
         interrupted = True
+    except Exception as e:  # a failure inside a system: end the run, keep the logs
+        error = f"simulation error: {type(e).__name__}: {' '.join(str(e).split())[:300]}"
     wall = time.perf_counter() - start
     monitor.finish()
     context = simulator.get_context()
@@ -141,7 +143,7 @@ def walk(
     summary["interrupted"] = interrupted
     summary["fell"] = summary["fell"] or monitor.reason.startswith("fell")
     summary["end_reason"] = (
-        "interrupted" if interrupted else monitor.reason or "reached the time budget"
+        "interrupted" if interrupted else error or monitor.reason or "reached the time budget"
     )
     files = {
         "summary": folder / "summary.json",
