@@ -88,6 +88,8 @@ from atlas_drake.safety import SAFETY_STATUS_NAMES
 from atlas_drake.scenario import GaitConfig, SafetyConfig
 
 AGENT_NAMES = ("double", "single_left", "single_right")
+#: Largest change of any joint target in one planner tick of an action [rad].
+MAX_JOINT_STEP = 0.05
 
 
 class GaitPhase(IntEnum):
@@ -532,7 +534,9 @@ class GaitPlanner(LeafSystem):
                     )
                 except PostureError:  # no posture does it: refused like a joint limit
                     q_new = None
-                if q_new is not None and self._reachable(q_new, stance):
+                if q_new is not None and self._reachable(
+                    q_new, plan.q_cmd, stance, self._increment(stance)
+                ):
                     macro.q_last_approved, plan.q_cmd = plan.q_cmd, q_new
                     macro.ticks_left -= 1
                     if macro.ticks_left > 0 and not self._in_goal(plan, plan.q_cmd):
@@ -580,11 +584,18 @@ class GaitPlanner(LeafSystem):
         cfg = self._config
         return cfg.com_increment if len(stance) == 2 else cfg.single_com_increment
 
-    def _reachable(self, q_new: np.ndarray, stance) -> bool:
-        """Whether a commanded configuration is within the joint limits, keeps the knees
-        bent by ``min_knee_bend`` and keeps the stance soles where they measure (1 mm)."""
+    def _reachable(self, q_new: np.ndarray, q_old: np.ndarray, stance, increment: float) -> bool:
+        """Whether one increment of an action is a sound move: within the joint limits,
+        knees bent by ``min_knee_bend``, every joint moved by less than
+        ``MAX_JOINT_STEP``, the commanded CoM moved by 0.2 to 3 increments (not stuck
+        at a limit, no IK jump), and the stance soles where they measure (1 mm)."""
         model, moved = self._model, self._moved
         joints = q_new[model.q_index]
+        if np.max(np.abs(joints - q_old[model.q_index])) > MAX_JOINT_STEP:
+            return False
+        shift = np.linalg.norm(self._commanded_com(q_new)[:2] - self._commanded_com(q_old)[:2])
+        if not 0.2 * increment <= shift <= 3.0 * increment:
+            return False
         if np.any(joints[moved] < model.position_lower[moved]) or np.any(
             joints[moved] > model.position_upper[moved]
         ):
@@ -701,7 +712,8 @@ class ThesisMap:
                 self._scaled(plant, q_nominal, sagittal, 0, stance),
                 self._scaled(plant, q_nominal, frontal, 1, stance),
             )
-        self._lower, self._upper = model.position_lower + 0.02, model.position_upper - 0.02
+        # Keep clear of the hard joint limits: a joint driven onto its stop jolts the body.
+        self._lower, self._upper = model.position_lower + 0.05, model.position_upper - 0.05
 
     def _scaled(self, plant, q_nominal, d, axis, stance="right"):
         """d scaled so it moves the CoM by 1 m per unit along +axis, to first order (FK
