@@ -109,20 +109,42 @@ def run_stand(scenario: Scenario, duration: float | None = None) -> dict:
     return result
 
 
+def scripted_move(parts) -> MotionTargets:
+    """The tracking exam's target source: TRACKING_MOVE_DEG at 0.5 Hz about the
+    nominal posture, in double support (a ``diagram.TargetFactory``)."""
+    model = parts.model
+    amplitude = np.zeros(len(model.joint_names))
+    for name, deg in TRACKING_MOVE_DEG.items():
+        amplitude[model.index(name)] = np.radians(deg)
+    q0 = parts.q_nominal[model.q_index]
+    return MotionTargets(Sinusoid(q0, amplitude, 0.5), SupportMode.DOUBLE)
+
+
+def simulate_tracking(scenario: Scenario, mode: str, duration: float = 4.0):
+    """(station, simulator, wall time [s]) of the scripted move under one mode."""
+    station = build_station(_with_mode(scenario, mode), scripted_move)
+    simulator, wall = _simulate(station, duration)
+    return station, simulator, wall
+
+
+def tracking_series(scenario: Scenario, mode: str, duration: float = 4.0) -> dict:
+    """Time series of the scripted move: ``t`` (N,) [s], ``q`` and ``q_d`` (N, 30) [rad]
+    in actuator order, and the joint ``names``."""
+    station, simulator, _ = simulate_tracking(scenario, mode, duration)
+    t, x = station.log("state", simulator.get_context())
+    _, targets = station.log("targets", simulator.get_context())
+    n = len(station.model.joint_names)
+    return {
+        "t": t,
+        "q": x[:, station.model.q_index],
+        "q_d": targets[:, :n],
+        "names": list(station.model.joint_names),
+    }
+
+
 def run_tracking(scenario: Scenario, mode: str, duration: float = 4.0) -> dict:
     """Track the scripted torso-pitch and arm-swing move with one controller mode."""
-    scenario = _with_mode(scenario, mode)
-
-    def targets(parts):
-        model = parts.model
-        amplitude = np.zeros(len(model.joint_names))
-        for name, deg in TRACKING_MOVE_DEG.items():
-            amplitude[model.index(name)] = np.radians(deg)
-        q0 = parts.q_nominal[model.q_index]
-        return MotionTargets(Sinusoid(q0, amplitude, 0.5), SupportMode.DOUBLE)
-
-    station = build_station(scenario, targets)
-    simulator, wall = _simulate(station, duration)
+    station, simulator, wall = simulate_tracking(scenario, mode, duration)
     result = _common(station, simulator, wall)
     result["mode"] = mode
     return result

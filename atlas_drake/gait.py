@@ -337,7 +337,7 @@ class GaitPlanner(LeafSystem):
         phase = plan.phase
         if phase == GaitPhase.SETTLE:
             if t >= plan.phase_start + cfg.settle_duration:
-                self._start_shift(plan, t, q_meas)
+                self._start_shift(plan, t, q_meas, final=cfg.steps == 0)
         elif phase in (GaitPhase.SHIFT, GaitPhase.FINAL_SHIFT):
             self._shift_tick(plan, t, status)
         elif phase == GaitPhase.CONVERGE:

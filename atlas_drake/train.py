@@ -182,15 +182,19 @@ def summarize(
     }
 
 
-def plot_figure33(summary: dict, path: Path) -> None:
-    """Two panels like the thesis' Fig. 33: box plots of the ratio per iteration."""
-    import matplotlib
+def figure33(summary: dict):
+    """Two panels like the thesis' Fig. 33: box plots of the ratio per iteration.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    Returns a matplotlib Figure built without pyplot (no backend is switched, so it
+    also works in a notebook).
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
     from matplotlib.ticker import FixedLocator, FormatStrFormatter, NullFormatter
 
-    fig, axes = plt.subplots(2, 1, sharex=True, sharey=True, figsize=(10, 7))
+    fig = Figure(figsize=(10, 7))
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(2, 1, sharex=True, sharey=True)
     titles = {"direct": "direct learning (side 10)", "curriculum": "curriculum (3, 6, 9, 10)"}
     for ax, approach in zip(axes, APPROACHES, strict=True):
         data = summary["approaches"][approach]
@@ -216,8 +220,12 @@ def plot_figure33(summary: dict, path: Path) -> None:
     axes[-1].set_xlabel("iteration (episode in the side-10 test world)")
     fig.suptitle("Fig. 33 replica: median, quartiles, whiskers without outliers")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return fig
+
+
+def plot_figure33(summary: dict, path: Path) -> None:
+    """Writes ``figure33`` of a summary to ``path`` (PNG)."""
+    figure33(summary).savefig(path, dpi=120)
 
 
 def _versions() -> dict:

@@ -197,6 +197,7 @@ class _Monitor:
         self._fallen = SAFETY_STATUS_NAMES.index("fallen")
         self._stand_since = None
         self._last_draw = 0.0
+        self._last_line = None
         self.reason = ""
 
     def __call__(self, root_context):
@@ -231,7 +232,9 @@ class _Monitor:
         )
         if sys.stderr.isatty():
             print("\r" + line, end="", file=sys.stderr, flush=True)
-        elif int(t) % 5 == 0:
+        elif (plan.steps_completed, int(t // 5)) != self._last_line:
+            # Not a terminal (a log, a notebook): a line per step and per 5 s simulated.
+            self._last_line = (plan.steps_completed, int(t // 5))
             print(line, file=sys.stderr, flush=True)
 
     def finish(self):

@@ -38,6 +38,7 @@ from .gridworld import (
     EpisodeResult,
     SupportSquareEnv,
     curriculum_pairs,
+    greedy_path,
     pretrain_curriculum,
     run_episode,
 )
@@ -64,6 +65,7 @@ __all__ = [
     "SupportSquareEnv",
     "action_features",
     "curriculum_pairs",
+    "greedy_path",
     "direction_index",
     "exploration_value",
     "is_terminal",

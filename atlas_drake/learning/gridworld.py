@@ -472,6 +472,18 @@ def _fused_episode(
 
 
 # -------------------------------------------------------------------- curriculum
+def greedy_path(env: SupportSquareEnv, agent: ApproximateQAgent, start, goal):
+    """The agent's greedy path from start to goal (no learning): (positions (k, 2),
+    the last step's info)."""
+    state, info = env.reset(options={"start": start, "goal": goal})
+    path, done = [info["position"]], False
+    while not done:
+        state, _, terminated, truncated, info = env.step(agent.greedy_action(state))
+        path.append(info["position"])
+        done = terminated or truncated
+    return np.array(path), info
+
+
 def curriculum_pairs(side: int, band_width: int = 1) -> list[tuple[Position, Position]]:
     """The curriculum's (start, goal) set at one side: all ordered pairs of distinct
     *anchor* points, the anchors being ``{lo, mid, hi}^2`` with ``lo``/``hi`` the interior's
