@@ -88,6 +88,9 @@ def closed_loop(scenario: Scenario, duration: float) -> dict:
         "max_joint_error_deg": _joint_error_deg(station.model.q_index, targets[:, :n], x),
         "pelvis_drift_m": float(np.linalg.norm(x[-1, 4:7] - x[0, 4:7])),
         "feasible_fraction": float(diag[:, DIAGNOSTIC_NAMES.index("feasible")].mean()),
+        # Ticks timed inside the simulation, between the plant's and the loggers' work
+        # (colder caches than the isolated loop of controller_tick).
+        "tick_in_loop_us_median": float(np.median(station.controller.tick_times_us)),
     }
 
 
@@ -312,6 +315,7 @@ def main() -> int:
         "pelvis_drift_m": round(closed["pelvis_drift_m"], 5),
         # extras
         "controller_tick_us_p90": round(double["p90_us"], 1),
+        "controller_tick_us_median_in_loop": round(closed["tick_in_loop_us_median"], 1),
         "controller_tick_solver": double["solver"],
         "controller_tick_us_median_single_support": round(single["median_us"], 1),
         "controller_tick_solver_single_support": single["solver"],
