@@ -16,7 +16,8 @@ followed with a lag of 2 V / w and no acceleration.
 """
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem, ValueProducer
 
 from atlas_drake.robot import AtlasModel
 
@@ -50,17 +51,23 @@ class TargetSmoother(LeafSystem):
         self._state = self.DeclareDiscreteState(3 * n + 1)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-        self.DeclareVectorOutputPort(
-            "desired_state",
-            BasicVector(2 * n),
-            self._calc_state,
+        # (q, q', q'') at the context time, computed once for both outputs.
+        self._now = self.DeclareCacheEntry(
+            description="filter output at the context time",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make(np.zeros(3 * n)), calc=self._calc_now
+            ),
             prerequisites_of_calc={self.xd_ticket(), self.time_ticket()},
+        )
+        ticket = {self._now.ticket()}
+        self.DeclareVectorOutputPort(
+            "desired_state", BasicVector(2 * n), self._calc_state, prerequisites_of_calc=ticket
         )
         self.DeclareVectorOutputPort(
             "desired_acceleration",
             BasicVector(n),
             self._calc_acceleration,
-            prerequisites_of_calc={self.xd_ticket(), self.time_ticket()},
+            prerequisites_of_calc=ticket,
         )
 
     def _initialize(self, context, state):
@@ -95,9 +102,12 @@ class TargetSmoother(LeafSystem):
         a = (-2.0 * w * v0 - w * w * e0 + w * w * c * tau) * decay
         return u + e, v, a
 
+    def _calc_now(self, context, value):
+        q, v, a = self._evaluate(context, context.get_time())
+        value.set_value(np.concatenate([q, v, a]))
+
     def _calc_state(self, context, output):
-        q, v, _ = self._evaluate(context, context.get_time())
-        output.SetFromVector(np.concatenate([q, v]))
+        output.SetFromVector(self._now.Eval(context)[: 2 * self._n])
 
     def _calc_acceleration(self, context, output):
-        output.SetFromVector(self._evaluate(context, context.get_time())[2])
+        output.SetFromVector(self._now.Eval(context)[2 * self._n :])
