@@ -2,9 +2,10 @@
 
 import numpy as np
 import pytest
+from conftest import add_atlas_plant
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.plant import AddMultibodyPlant, ContactResults
+from pydrake.multibody.plant import ContactResults
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
@@ -147,14 +148,8 @@ def test_config_validation():
 # ------------------------------------------------------------------------ the system
 @pytest.fixture(scope="module")
 def atlas():
-    scenario = Scenario()
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
-    model = robot.add_atlas(plant, scenario.model_url)
-    plant.Finalize()
-    model.finalize(plant)
-    q0 = robot.nominal_posture(plant, model, scenario.stand)
-    return plant, scene_graph, model, q0
+    """(plant, scene_graph, model, q_nominal) of one plant for this module's tests."""
+    return add_atlas_plant(DiagramBuilder(), Scenario())
 
 
 def _state(plant, q):
@@ -407,13 +402,8 @@ def test_non_sole_geometry_ids(atlas):
 
 def test_unactuated_robot_falls_and_the_simulation_stops():
     """Atlas with zero torques collapses; a body touches the ground; the run ends early."""
-    scenario = Scenario()
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
-    model = robot.add_atlas(plant, scenario.model_url)
-    plant.Finalize()
-    model.finalize(plant)
-    q0 = robot.nominal_posture(plant, model, scenario.stand)
+    plant, scene_graph, model, q0 = add_atlas_plant(builder, Scenario())
     # Thresholds out of the way: only the body-contact rule can fire.
     config = SafetyConfig(fall_pelvis_height=0.0, fall_com_outside_distance=10.0)
     body_ids = non_sole_geometry_ids(plant, scene_graph, model)
