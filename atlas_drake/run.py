@@ -115,6 +115,9 @@ def main(argv=None) -> int:
     except WalkError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # before the simulation started: nothing logged yet
+        print("interrupted before the simulation started", file=sys.stderr)
+        return 130
     s = result.summary
     print(
         f"{s['steps_completed']}/{s['steps_requested']} steps, distance {s['distance_m']:.3f} m, "

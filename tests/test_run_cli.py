@@ -45,3 +45,41 @@ def test_bad_scenario_value(tmp_path):
 def test_help():
     r = _run("--help")
     assert r.returncode == 0 and "--action-map" in r.stdout and "Exit status" in r.stdout
+
+
+def test_ctrl_c_still_writes_the_run_folder(tmp_path):
+    """SIGINT during the simulation: exit status 130 and everything logged is saved."""
+    import json
+    import signal
+
+    scenario = tmp_path / "quick.yaml"
+    scenario.write_text("gait: {pretrain: false, steps: 6}\n")
+    out = tmp_path / "run"
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "atlas_drake.run",
+            "--scenario",
+            str(scenario),
+            "--out",
+            str(out),
+            "--no-replay",
+            "--no-plots",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=tmp_path,
+    )
+    # The progress bar (one line per step and 5 s simulated when not on a terminal)
+    # says the simulation runs; then interrupt it.
+    for line in proc.stderr:
+        if "steps 0/6" in line:
+            break
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["interrupted"] and summary["end_reason"] == "interrupted"
+    assert (out / "traces.npz").is_file() and (out / "weights.json").is_file()
