@@ -640,10 +640,10 @@ class GaitPlanner(LeafSystem):
         return place_on_sole(self._solver, q, side, X_WS)
 
     def _stop(self, plan: _Plan, t: float, message: str):
+        """STOPPED: hold the commanded posture, in the support mode of the moment."""
         if plan.agent is not None:
             self._end_episode(plan, t, reached=False)
         plan.phase, plan.phase_start, plan.message = GaitPhase.STOPPED, t, message
-        plan.mode = SupportMode.DOUBLE if plan.mode == SupportMode.DOUBLE else plan.mode
         plan.agent, plan.pending = None, None
         plan.v_cmd = np.zeros_like(plan.v_cmd)
 
