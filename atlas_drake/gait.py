@@ -324,7 +324,9 @@ class GaitPlanner(LeafSystem):
 
     def _advance(self, context, state):
         t = context.get_time()
+        # A new plan value: the one in the context is never modified in place.
         plan = copy.copy(self._plan_of(context))
+        plan.pending = copy.copy(plan.pending)
         x = self._state_port.Eval(context)
         status = self._status_port.Eval(context)
         self._plant.SetPositionsAndVelocities(self._context, x)
