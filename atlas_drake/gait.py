@@ -729,7 +729,7 @@ class ThesisMap:
         for sign in (-1.0, 1.0):
             q = np.array(q_nominal)
             q[model.q_index] += sign * h * d
-            q = self._solver.solve(q, PostureTasks(X, upright=False), free_legs=())
+            q = place_on_sole(self._solver, q, stance, X[stance])
             plant.SetPositions(ctx, q)
             coms.append(com_position(plant, ctx, model)[axis])
         lever = (coms[1] - coms[0]) / (2 * h)
@@ -744,18 +744,12 @@ class ThesisMap:
         joints = q[model.q_index] + dx * sets[0] + dy * sets[1]
         q[model.q_index] = np.clip(joints, self._lower, self._upper)
         soles = sole_poses(plant, context, model, stance)
-        q = self._solver.solve(
-            q,
-            PostureTasks({"right": soles["right"]} if len(stance) == 2 else soles, upright=False),
-            free_legs=(),
-        )
+        q = place_on_sole(self._solver, q, stance[-1], soles[stance[-1]])  # right in double
         if len(stance) == 2:
             # The legs' hip offsets are mirrored, so rolling both legs alike is not an
             # exact parallelogram: close the chain with the left leg (a small IK
             # correction of its six joints keeps the left sole where it is).
-            q = self._solver.solve(
-                q, PostureTasks({"left": soles["left"]}), free_legs=("left",), free_base=False
-            )
+            q = swing_leg_ik(self._solver, q, "left", soles["left"])
         return q
 
 
