@@ -7,7 +7,6 @@ command prints them::
     python -m atlas_drake.exams [--json] [--scenario FILE] [--only stand,tracking,step]
 """
 
-import argparse
 import json
 import sys
 import time
@@ -15,6 +14,7 @@ import time
 import numpy as np
 from pydrake.systems.framework import EventStatus
 
+from atlas_drake.cli import OneLineParser
 from atlas_drake.control import DIAGNOSTIC_NAMES, SupportMode
 from atlas_drake.diagram import Station, build_station, make_simulator
 from atlas_drake.motion import Sinusoid
@@ -208,7 +208,7 @@ def _with_mode(scenario: Scenario, mode: str) -> Scenario:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = OneLineParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--scenario", help="scenario YAML overriding the defaults")
     parser.add_argument("--only", default="stand,tracking,step", help="comma-separated exams")
     parser.add_argument("--json", action="store_true", help="print one JSON object")

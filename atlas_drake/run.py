@@ -16,6 +16,7 @@ import datetime
 import sys
 from pathlib import Path
 
+from atlas_drake.cli import OneLineParser
 from atlas_drake.scenario import ScenarioError, load_scenario
 
 RUNS_DIR = Path("runs")
@@ -23,13 +24,6 @@ RUNS_DIR = Path("runs")
 
 class RunError(Exception):
     """Bad input to the run: reported as one line with exit status 2."""
-
-
-class OneLineParser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors are one line on stderr and exit status 2."""
-
-    def error(self, message):
-        self.exit(2, f"error: {message} (see --help)\n")
 
 
 def parse_args(argv=None) -> argparse.Namespace:

@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from atlas_drake.cli import OneLineParser
 from atlas_drake.learning import (
     AgentParameters,
     ApproximateQAgent,
@@ -240,13 +241,6 @@ def _versions() -> dict:
     return versions
 
 
-class _Parser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors are one line on stderr (exit status 2)."""
-
-    def error(self, message: str):
-        self.exit(2, f"{self.prog}: error: {message}\n")
-
-
 def _count(minimum: int):
     def parse(text: str) -> int:
         try:
@@ -262,7 +256,7 @@ def _count(minimum: int):
 
 def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     """The command line (see ``--help``)."""
-    parser = _Parser(
+    parser = OneLineParser(
         prog="python -m atlas_drake.train",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
