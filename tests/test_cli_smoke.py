@@ -3,6 +3,8 @@
 import subprocess
 import sys
 
+import pytest
+
 
 def _exams(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run(
@@ -13,19 +15,14 @@ def _exams(*args: str) -> subprocess.CompletedProcess:
     )
 
 
-def test_unknown_exam_exits_2_with_one_line():
-    result = _exams("--only", "nosuch")
+@pytest.mark.parametrize(
+    "args, fragment",
+    [(("--only", "nosuch"), "nosuch"), (("--scenario", "/nonexistent.yaml"), "/nonexistent.yaml")],
+)
+def test_bad_input_exits_2_with_one_line(args, fragment):
+    result = _exams(*args)
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1, result.stderr
-    assert lines[0].startswith("error:") and "nosuch" in lines[0]
-    assert result.stdout == ""
-
-
-def test_missing_scenario_exits_2_with_one_line():
-    result = _exams("--scenario", "/nonexistent.yaml")
-    assert result.returncode == 2
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, result.stderr
-    assert lines[0].startswith("error:") and "/nonexistent.yaml" in lines[0]
+    assert lines[0].startswith("error:") and fragment in lines[0]
     assert result.stdout == ""
