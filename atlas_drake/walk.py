@@ -25,7 +25,7 @@ from atlas_drake.diagram import Station, build_station, make_simulator, walk_tar
 from atlas_drake.gait import AGENT_NAMES, PLANNER_STATUS_NAMES, GaitPhase, make_agents
 from atlas_drake.learning import AgentFileError, ApproximateQAgent
 from atlas_drake.robot import SOLE
-from atlas_drake.safety import SAFETY_STATUS_NAMES
+from atlas_drake.safety import SAFETY_STATUS_NAMES, fall_monitor
 from atlas_drake.scenario import Scenario, dump_scenario
 from atlas_drake.traces import Trace, state_names, trace_from_station
 
@@ -194,7 +194,7 @@ class _Monitor:
         self._diagram, self._planner, self._safety = station.diagram, planner, safety
         self._duration, self._progress = duration, progress
         self._steps = station.scenario.gait.steps
-        self._fallen = SAFETY_STATUS_NAMES.index("fallen")
+        self._fall = fall_monitor(station.diagram, safety)
         self._stand_since = None
         self._last_draw = 0.0
         self._last_line = None
@@ -202,16 +202,13 @@ class _Monitor:
 
     def __call__(self, root_context):
         t = root_context.get_time()
-        status = self._safety.GetOutputPort("safety_status").Eval(
-            self._safety.GetMyContextFromRoot(root_context)
-        )
         plan = self._planner.plan(self._planner.GetMyContextFromRoot(root_context))
         if self._progress and time.perf_counter() - self._last_draw > 0.5:
             self._draw(t, plan)
-        if status[self._fallen] > 0.5:
-            reason = self._safety.fall_message(int(status[self._fallen + 1]))
-            self.reason = f"fell: {reason}"
-            return EventStatus.ReachedTermination(self._diagram, self.reason)
+        fell = self._fall(root_context)
+        if fell.severity() == EventStatus.Severity.kReachedTermination:
+            self.reason = fell.message()
+            return fell
         if plan.phase == GaitPhase.STOPPED:
             self.reason = f"planner stopped: {plan.message}"
             return EventStatus.ReachedTermination(self._diagram, self.reason)
