@@ -1,6 +1,6 @@
 """The controller's exams: stand still, track a scripted move, take one scripted step.
 
-Each ``run_*`` builds the station with ``diagram.build_station``, simulates, and
+Each ``run_*`` builds the station with ``sim.station.build_station``, simulates, and
 returns a dict of measured figures (JSON-ready). The tests assert on them; this
 command prints them::
 
@@ -15,16 +15,13 @@ import numpy as np
 from pydrake.systems.framework import EventStatus
 
 from atlas_drake.cli import OneLineParser
-from atlas_drake.control import DIAGNOSTIC_NAMES, SupportMode
-from atlas_drake.diagram import Station, build_station, make_simulator
-from atlas_drake.motion import Sinusoid
-from atlas_drake.robot import SIDES
-from atlas_drake.scenario import Scenario, ScenarioError, load_scenario
-from atlas_drake.stepping import ScriptedStep, StepPhase
-from atlas_drake.targets import MotionTargets
-
-#: The pelvis below this height [m] counts as a fall in the exams.
-FALL_PELVIS_HEIGHT = 0.6
+from atlas_drake.control.wrench import DIAGNOSTIC_NAMES
+from atlas_drake.kinematics.motion import Sinusoid
+from atlas_drake.planning.motion_targets import MotionTargets
+from atlas_drake.planning.scripted_step import ScriptedStep, StepPhase
+from atlas_drake.robot.contact import SIDES, SupportMode
+from atlas_drake.sim.scenario import Scenario, ScenarioError, load_scenario
+from atlas_drake.sim.station import Station, build_station, make_simulator
 
 #: The scripted move of the tracking exam: joint -> amplitude [deg] at 0.5 Hz.
 TRACKING_MOVE_DEG = {
@@ -45,7 +42,7 @@ def _simulate(station: Station, duration: float):
         z = plant.EvalBodyPoseInWorld(
             plant.GetMyContextFromRoot(root_context), pelvis
         ).translation()[2]
-        if z < FALL_PELVIS_HEIGHT:
+        if z < station.scenario.safety.fall_pelvis_height:
             return EventStatus.ReachedTermination(station.diagram, "fell")
         return EventStatus.DidNothing()
 
@@ -85,7 +82,7 @@ def _common(station: Station, simulator, wall: float) -> dict:
         "sim_time_s": float(context.get_time()),
         "wall_time_s": wall,
         "realtime_factor": float(context.get_time() / wall) if wall > 0 else None,
-        "fell": bool(pelvis_z.min() < FALL_PELVIS_HEIGHT),
+        "fell": bool(pelvis_z.min() < station.scenario.safety.fall_pelvis_height),
         "max_joint_error_deg": float(errors.max()),
         "rms_joint_error_deg": float(np.sqrt(np.mean(errors**2))),
         "feasible_fraction": float(diag[:, DIAGNOSTIC_NAMES.index("feasible")].mean()),
@@ -160,7 +157,7 @@ def run_load_transfer(scenario: Scenario) -> dict:
         return ScriptedStep(parts.plant, parts.model, parts.q_nominal, cfg)
 
     station = build_station(scenario, targets)
-    duration = 4 * cfg.shift_duration + 2 * cfg.settle_duration + cfg.swing_duration + 2.0
+    duration = 4 * cfg.shift_duration + 2 * cfg.settle_duration + cfg.swing.duration + 2.0
     simulator, wall = _simulate(station, duration)
     result = _common(station, simulator, wall)
     context = simulator.get_context()
@@ -210,11 +207,12 @@ def _with_mode(scenario: Scenario, mode: str) -> Scenario:
 def main(argv=None) -> int:
     parser = OneLineParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--scenario", help="scenario YAML overriding the defaults")
+    parser.add_argument("--scenario-text", help="YAML text applied after --scenario")
     parser.add_argument("--only", default="stand,tracking,step", help="comma-separated exams")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args(argv)
     try:
-        scenario = load_scenario(args.scenario)
+        scenario = load_scenario(args.scenario, data=args.scenario_text)
     except ScenarioError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

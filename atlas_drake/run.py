@@ -17,7 +17,9 @@ import sys
 from pathlib import Path
 
 from atlas_drake.cli import OneLineParser
-from atlas_drake.scenario import ScenarioError, load_scenario
+from atlas_drake.control.config import CONTROLLER_MODES
+from atlas_drake.planning.config import ACTION_MAPS
+from atlas_drake.sim.scenario import ScenarioError, load_scenario
 
 RUNS_DIR = Path("runs")
 
@@ -33,13 +35,15 @@ def parse_args(argv=None) -> argparse.Namespace:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--scenario", help="scenario YAML overriding the defaults")
+    parser.add_argument(
+        "--scenario-text",
+        help="YAML text applied after --scenario, e.g. '{gait: {step_length: 0.1}}'",
+    )
     parser.add_argument("--steps", type=int, help="number of steps to walk (default 6)")
     parser.add_argument("--seed", type=int, help="random seed (default: the scenario's, 0)")
     parser.add_argument("--out", help="run folder (default: a new timestamped folder in runs/)")
-    parser.add_argument("--action-map", choices=("com_jacobian", "thesis"), help="action map")
-    parser.add_argument(
-        "--controller", choices=("computed_torque", "pd_gravity"), help="joint controller"
-    )
+    parser.add_argument("--action-map", choices=ACTION_MAPS, help="action map")
+    parser.add_argument("--controller", choices=CONTROLLER_MODES, help="joint controller")
     parser.add_argument("--weights", help="agents' weights (a weights.json of an earlier run)")
     parser.add_argument("--meshcat", action="store_true", help="show the walk live in Meshcat")
     parser.add_argument("--no-replay", action="store_true", help="do not write replay.html")
@@ -50,7 +54,7 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 def make_scenario(args):
     """The scenario with the command line's overrides; raises ScenarioError."""
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, data=args.scenario_text)
     if args.steps is not None:
         scenario.gait.steps = args.steps
     if args.seed is not None:
@@ -94,7 +98,7 @@ def main(argv=None) -> int:
     except (ScenarioError, RunError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    from atlas_drake.walk import WalkError, walk
+    from atlas_drake.sim.walk import WalkError, walk  # here: --help and bad input stay fast
 
     try:
         result = walk(

@@ -48,10 +48,11 @@ from pydrake.systems.analysis import Simulator  # noqa: E402
 from pydrake.systems.framework import DiagramBuilder  # noqa: E402
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput  # noqa: E402
 
-from atlas_drake.control import DIAGNOSTIC_NAMES, SupportMode  # noqa: E402
-from atlas_drake.diagram import build_station, make_simulator  # noqa: E402
-from atlas_drake.robot import SIDES, add_atlas, nominal_posture  # noqa: E402
-from atlas_drake.scenario import Scenario  # noqa: E402
+from atlas_drake.control.wrench import DIAGNOSTIC_NAMES  # noqa: E402
+from atlas_drake.robot.contact import SIDES, SupportMode  # noqa: E402
+from atlas_drake.robot.model import add_atlas, nominal_posture  # noqa: E402
+from atlas_drake.sim.scenario import Scenario  # noqa: E402
+from atlas_drake.sim.station import build_station, make_simulator  # noqa: E402
 
 TARGET_TICK_US = 150.0
 TARGET_OVERHEAD = 1.6

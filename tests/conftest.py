@@ -4,8 +4,8 @@ import pytest
 from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 
-from atlas_drake import robot
-from atlas_drake.scenario import Scenario
+from atlas_drake.robot import model as robot
+from atlas_drake.sim.scenario import Scenario
 
 
 def add_atlas_plant(builder: DiagramBuilder, scenario: Scenario):

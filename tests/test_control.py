@@ -10,14 +10,11 @@ import numpy as np
 import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from atlas_drake.control import (
-    DIAGNOSTIC_NAMES,
-    STANCE_SIDES,
-    ComputedTorqueController,
-    SupportMode,
-)
-from atlas_drake.kinematics import PostureSolver, PostureTasks, sole_poses
-from atlas_drake.scenario import Scenario
+from atlas_drake.control.computed_torque import ComputedTorqueController
+from atlas_drake.control.wrench import DIAGNOSTIC_NAMES
+from atlas_drake.kinematics.posture import PostureSolver, PostureTasks, sole_poses
+from atlas_drake.robot.contact import STANCE_SIDES, SupportMode
+from atlas_drake.sim.scenario import Scenario
 
 G = 9.81
 

@@ -3,7 +3,7 @@
 import pytest
 
 from atlas_drake import exams
-from atlas_drake.scenario import Scenario
+from atlas_drake.sim.scenario import Scenario
 
 
 @pytest.fixture(scope="module")

@@ -6,11 +6,13 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.analysis import Simulator
 
-from atlas_drake.control import SupportMode
-from atlas_drake.gait import AGENT_NAMES, PLANNER_STATUS_NAMES, GaitPhase, GaitPlanner, make_agents
-from atlas_drake.kinematics import sole_poses
-from atlas_drake.safety import SAFETY_STATUS_NAMES
-from atlas_drake.scenario import Scenario
+from atlas_drake.kinematics.posture import sole_poses
+from atlas_drake.planning.agents import make_agents
+from atlas_drake.planning.plan import AGENT_NAMES, PLANNER_STATUS_NAMES, GaitPhase
+from atlas_drake.planning.planner import GaitPlanner
+from atlas_drake.robot.contact import SupportMode
+from atlas_drake.safety.status import SAFETY_STATUS_NAMES
+from atlas_drake.sim.scenario import Scenario
 
 P = {n: i for i, n in enumerate(PLANNER_STATUS_NAMES)}
 S = {n: i for i, n in enumerate(SAFETY_STATUS_NAMES)}
@@ -65,7 +67,7 @@ class Harness:
         return self.phase() == phase
 
     def plan(self):
-        return self.dut._plan_of(self.ctx)
+        return self.dut.plan(self.ctx)
 
 
 def test_settle_then_double_support_shift_to_the_right_sole(atlas):
@@ -85,7 +87,7 @@ def test_settle_then_double_support_shift_to_the_right_sole(atlas):
     com = np.array([s[P["commanded_com_x"]], s[P["commanded_com_y"]]])
     assert np.linalg.norm(com - right[:2]) <= h.scenario.safety.goal_tolerance
     assert h.dut.GetOutputPort("support_mode").Eval(h.ctx)[0] == SupportMode.DOUBLE
-    (episode,) = h.dut.episodes
+    (episode,) = h.dut.plan(h.ctx).episodes
     assert episode.agent == "double" and episode.reached_goal and episode.steps >= 5
 
 
@@ -106,7 +108,7 @@ def test_converge_waits_for_the_measured_com_then_swings(atlas):
     assert np.max(np.abs(after[left] - before)) > 0.02  # the swing leg lifts
     assert np.max(np.abs(after[30:][left])) > 0.0  # with the path's velocities
     # No contact force ever comes: the planner stops after the probe.
-    end = h.ctx.get_time() + h.scenario.gait.swing_duration + h.scenario.gait.probe_duration
+    end = h.ctx.get_time() + h.scenario.gait.swing.duration + h.scenario.gait.swing.probe_duration
     assert h.advance_until(GaitPhase.STOPPED, end + 0.1)
     assert "touch-down" in h.dut.message(h.ctx)
 
@@ -130,7 +132,7 @@ def test_veto_undoes_the_move_and_punishes(atlas):
     com_after = s[[P["commanded_com_x"], P["commanded_com_y"]]]
     # Each increment is undone on the next tick, so the commanded CoM stays put.
     assert np.linalg.norm(com_after - com_before) < 1.5 * h.scenario.gait.com_increment
-    assert h.dut.agents["double"].weights[4] < 0.0  # the punishment feature learned
+    assert h.dut.agents(h.ctx)["double"].weights[4] < 0.0  # the punishment feature learned
 
 
 def test_fall_stops_the_planner(atlas):

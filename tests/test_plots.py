@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from atlas_drake import plots
-from atlas_drake.control import DIAGNOSTIC_NAMES, SupportMode
-from atlas_drake.gait import AGENT_NAMES, PLANNER_STATUS_NAMES, GaitPhase
-from atlas_drake.robot import SOLE
-from atlas_drake.safety import SAFETY_STATUS_NAMES
-from atlas_drake.traces import Signal, Trace, TraceError, state_names
+from atlas_drake.analysis import plots
+from atlas_drake.analysis.traces import Signal, Trace, TraceError, state_names
+from atlas_drake.control.wrench import DIAGNOSTIC_NAMES
+from atlas_drake.planning.plan import AGENT_NAMES, PLANNER_STATUS_NAMES, GaitPhase
+from atlas_drake.robot.contact import SOLE, SupportMode
+from atlas_drake.safety.status import SAFETY_STATUS_NAMES
 
 DT = 0.02
 #: (phase, duration [s], stance during SWING) of a 2-step walk.

@@ -55,8 +55,8 @@ def browser() -> str:
 
 @pytest.fixture(scope="module")
 def replay(tmp_path_factory):
-    from atlas_drake.scenario import Scenario
-    from atlas_drake.walk import walk
+    from atlas_drake.sim.scenario import Scenario
+    from atlas_drake.sim.walk import walk
 
     scenario = Scenario()
     scenario.gait.steps = 1

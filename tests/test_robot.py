@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from atlas_drake import robot
+from atlas_drake.robot import model as robot
 
 
 def test_groups_cover_all_joints_once(atlas):

@@ -10,29 +10,27 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from atlas_drake import robot
-from atlas_drake.control import SupportMode
-from atlas_drake.safety import (
-    SAFETY_STATUS_NAMES,
-    FallReason,
-    SafetyConfig,
-    SupportPolygonSafety,
+from atlas_drake.robot import model as robot
+from atlas_drake.robot.contact import SupportMode
+from atlas_drake.safety.config import SafetyConfig
+from atlas_drake.safety.falls import fall_monitor, non_sole_geometry_ids
+from atlas_drake.safety.polygon import (
     contains,
     convex_hull,
-    fall_monitor,
     goal_point,
     in_goal_region,
     in_penalty,
     nearest_band_point,
     nearest_edge_point,
-    non_sole_geometry_ids,
     penalty_direction,
     polygon_area,
     signed_distance,
     sole_polygon,
     support_polygon,
 )
-from atlas_drake.scenario import Scenario
+from atlas_drake.safety.status import SAFETY_STATUS_NAMES, FallReason
+from atlas_drake.safety.system import SupportPolygonSafety
+from atlas_drake.sim.scenario import Scenario
 
 SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 S = {name: i for i, name in enumerate(SAFETY_STATUS_NAMES)}

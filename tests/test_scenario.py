@@ -2,7 +2,8 @@
 
 import pytest
 
-from atlas_drake.scenario import GAIN_GROUPS, Scenario, ScenarioError, dump_scenario, load_scenario
+from atlas_drake.control.config import GAIN_GROUPS
+from atlas_drake.sim.scenario import Scenario, ScenarioError, dump_scenario, load_scenario
 
 
 def test_defaults_round_trip_through_yaml():

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from atlas_drake.smoother import TargetSmoother
+from atlas_drake.control.smoother import TargetSmoother
 
 
 @pytest.fixture

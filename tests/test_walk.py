@@ -5,9 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from atlas_drake.scenario import Scenario
-from atlas_drake.traces import Trace
-from atlas_drake.walk import load_agents, walk
+from atlas_drake.analysis.traces import Trace
+from atlas_drake.planning.agents import load_agents
+from atlas_drake.sim.scenario import Scenario
+from atlas_drake.sim.walk import walk
 
 
 @pytest.fixture(scope="module")

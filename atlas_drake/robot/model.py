@@ -24,71 +24,8 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame, ModelInstanceIndex
 
-SIDES = ("left", "right")
-SIDE_PREFIX = {"left": "l", "right": "r"}
-
-
-@dataclass(frozen=True)
-class SoleGeometry:
-    """The rectangle of a sole's contact points, in the foot body frame F [m].
-
-    The contact points are the reference model's foot spheres (radius 0): x in
-    [x_min, x_max], y in [y_min, y_max] (the left foot's y range is mirrored for the
-    right foot), all on the plane z = z_sole.
-    """
-
-    x_min: float = -0.0876
-    x_max: float = 0.1728
-    y_outer: float = 0.066  # |y| of the outer edge (left: +y, right: -y)
-    y_inner: float = 0.0626  # |y| of the inner edge (left: -y, right: +y)
-    z_sole: float = -0.07645
-
-    @property
-    def length(self) -> float:
-        return self.x_max - self.x_min
-
-    @property
-    def width(self) -> float:
-        return self.y_outer + self.y_inner
-
-    def p_FSo(self, side: str) -> np.ndarray:
-        """Position of the sole centre So in the foot frame F."""
-        y = 0.5 * (self.y_outer - self.y_inner) * (1.0 if side == "left" else -1.0)
-        return np.array([0.5 * (self.x_min + self.x_max), y, self.z_sole])
-
-    def corners_S(self) -> np.ndarray:
-        """The 4 corners of the contact rectangle in the sole frame S, (4, 3).
-
-        Order: heel-right, toe-right, toe-left, heel-left (counter-clockwise seen
-        from above).
-        """
-        hx, hy = 0.5 * self.length, 0.5 * self.width
-        return np.array([[-hx, -hy, 0.0], [hx, -hy, 0.0], [hx, hy, 0.0], [-hx, hy, 0.0]])
-
-
-SOLE = SoleGeometry()
-
-#: How far below z = 0 the nominal posture puts the soles [m].
-SOLE_PRELOAD_DEPTH = 1e-4
-
-#: Joint groups by name pattern: group -> predicate on the joint name.
-JOINT_GROUPS = {
-    "left_leg": lambda n: n.startswith("l_leg_"),
-    "right_leg": lambda n: n.startswith("r_leg_"),
-    "back": lambda n: n.startswith("back_"),
-    "left_arm": lambda n: n.startswith("l_arm_"),
-    "right_arm": lambda n: n.startswith("r_arm_"),
-    "neck": lambda n: n.startswith("neck_"),
-}
-#: The gain groups of ``ControllerConfig.gains`` in terms of JOINT_GROUPS.
-GAIN_GROUP_MEMBERS = {
-    "legs": ("left_leg", "right_leg"),
-    "back": ("back",),
-    "arms": ("left_arm", "right_arm"),
-    "neck": ("neck",),
-}
-#: The six joints of each leg, hip to ankle.
-LEG_JOINT_SUFFIXES = ("hpz", "hpx", "hpy", "kny", "aky", "akx")
+from atlas_drake.robot.contact import SIDE_PREFIX, SIDES, SOLE, SOLE_PRELOAD_DEPTH, SoleGeometry
+from atlas_drake.robot.joints import GAIN_GROUP_MEMBERS, JOINT_GROUPS, LEG_JOINT_SUFFIXES
 
 
 @dataclass

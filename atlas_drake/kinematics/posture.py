@@ -14,14 +14,17 @@ ground displacement with the stance soles fixed and the pelvis orientation kept.
 """
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from atlas_drake.motion import JointPath, swing_path
-from atlas_drake.robot import SIDES, AtlasModel, com_position
+from atlas_drake.kinematics.motion import JointPath, swing_path
+from atlas_drake.robot.contact import SIDES
+from atlas_drake.robot.model import AtlasModel, com_position
+from atlas_drake.validation import Range, check_ranges, positive
 
 
 class PostureError(RuntimeError):
@@ -198,14 +201,31 @@ def sole_poses(plant: MultibodyPlant, context, model: AtlasModel, sides=SIDES) -
 
 @dataclass
 class SwingPlan:
-    """How the swing sole travels: ``motion.swing_path`` then a touch-down probe."""
+    """How the swing sole travels (``motion.swing_path`` then a touch-down probe) and how
+    its touch-down is confirmed."""
 
-    lift_height: float  # clearance above the higher end point [m]
-    duration: float  # lift + forward + lower [s]
-    landing_depth: float  # the path ends this far below the floor [m]
-    probe_depth: float  # then keeps descending this much further [m]
-    probe_duration: float  # over this time, until touch-down is confirmed [s]
-    samples: int = 61  # IK samples along the path
+    lift_height: float = 0.05  # clearance above the higher end point [m]
+    duration: float = 2.0  # lift + forward + lower [s]
+    landing_depth: float = 0.001  # the path ends this far below the floor [m]
+    probe_depth: float = 0.01  # then keeps descending this much further [m]
+    probe_duration: float = 1.5  # over this time; no touch-down by then is a failure [s]
+    touchdown_force: float = 5.0  # swing-foot normal force that confirms touch-down [N]
+    samples: int = 61  # IK samples along the path of a precomputed joint path [-]
+
+    RANGES: ClassVar[dict] = {
+        "lift_height": Range(0.0, 0.3, "m"),
+        "duration": positive(60.0, "s"),
+        "landing_depth": Range(0.0, 0.05, "m"),
+        "probe_depth": Range(0.0, 0.1, "m"),
+        "probe_duration": positive(60.0, "s"),
+        "touchdown_force": positive(1000.0, "N"),
+        "samples": Range(2, 10000),
+    }
+
+    def validate(self, section: str) -> "SwingPlan":
+        """Raise ScenarioError on a value that cannot be used; return self."""
+        check_ranges(section, self)
+        return self
 
 
 class SwingSolePath:

@@ -11,31 +11,25 @@ in actuator order) and ``support_mode`` (1), and optionally
 automatically. With ``targets=None`` the robot holds its nominal posture in double
 support. Every other (vector) output port of the source is logged under its name.
 
-``walk_targets(...)`` is the source of the walk: GaitPlanner -> SupportPolygonSafety ->
-TargetSmoother, wired as in DESIGN.md (the planner proposes, the safety system
-approves or vetoes, the smoother makes the approved targets smooth).
+``sim.walk_diagram.walk_targets(...)`` is the source of the walk (planner, safety
+system and smoother).
 """
 
-import copy
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.geometry import (
-    Meshcat,
-    MeshcatVisualizer,
-    MeshcatVisualizerParams,
-    Role,
-    SceneGraph,
-)
+from pydrake.geometry import Meshcat, SceneGraph
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, VectorLogSink
+from pydrake.visualization import ApplyVisualizationConfig
 
-from atlas_drake.control import ComputedTorqueController, SupportMode
-from atlas_drake.robot import AtlasModel, add_atlas, nominal_posture
-from atlas_drake.scenario import Scenario
+from atlas_drake.control.computed_torque import ComputedTorqueController
+from atlas_drake.robot.contact import SupportMode
+from atlas_drake.robot.model import AtlasModel, add_atlas, nominal_posture
+from atlas_drake.sim.scenario import Scenario
 
 _CONTROLLER_TARGET_PORTS = ("desired_state", "desired_acceleration", "support_mode")
 
@@ -67,7 +61,7 @@ class Station:
     q_nominal: np.ndarray  # plant positions of the nominal standing posture
     loggers: dict = field(default_factory=dict)  # name -> VectorLogSink
     meshcat: Meshcat | None = None
-    visualizer: MeshcatVisualizer | None = None
+    visualizer: System | None = None  # the illustration MeshcatVisualizer (recording)
     scenario: Scenario | None = None
 
     def log(self, name: str, context) -> tuple[np.ndarray, np.ndarray]:
@@ -146,10 +140,8 @@ def build_station(
 
     visualizer = None
     if meshcat is not None:
-        params = MeshcatVisualizerParams(
-            publish_period=scenario.meshcat_publish_period, role=Role.kIllustration
-        )
-        visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params)
+        ApplyVisualizationConfig(scenario.visualization, builder, meshcat=meshcat)
+        visualizer = builder.GetSubsystemByName("meshcat_visualizer(illustration)")
 
     diagram = builder.Build()
     diagram.set_name("atlas_station")
@@ -183,86 +175,11 @@ def _hold_posture(model: AtlasModel, q_nominal: np.ndarray) -> System:
 def make_simulator(station: Station, q0: np.ndarray | None = None) -> Simulator:
     """A Simulator with the plant at q0 (default: nominal posture) and at rest."""
     simulator = Simulator(station.diagram)
+    if station.scenario is not None:
+        ApplySimulatorConfig(station.scenario.simulator_config, simulator)
     context = simulator.get_mutable_context()
     plant_context = station.plant.GetMyMutableContextFromRoot(context)
     station.plant.SetPositions(plant_context, station.q_nominal if q0 is None else q0)
     station.plant.SetVelocities(plant_context, np.zeros(station.plant.num_velocities()))
     simulator.Initialize()
     return simulator
-
-
-def walk_targets(agents: dict, rng: np.random.Generator) -> TargetFactory:
-    """The walk's target source: planner, safety system and smoother in one Diagram.
-
-    Inputs ``estimated_state``, ``contact_results``; outputs ``desired_state``,
-    ``desired_acceleration`` (smoother), ``support_mode``, ``planner_status``
-    (planner), ``safety_status``, ``approved_joint_targets`` (safety system) and
-    ``proposed_joint_targets`` (planner). Subsystems are named ``planner``,
-    ``safety``, ``smoother``.
-    """
-    from atlas_drake.gait import GaitPlanner
-    from atlas_drake.safety import SupportPolygonSafety, non_sole_geometry_ids
-    from atlas_drake.smoother import TargetSmoother
-
-    def build(parts: Parts) -> System:
-        sc = parts.scenario
-        safety_config = copy.deepcopy(sc.safety)
-        # The safety system runs at twice the planner's rate, so its verdict on a
-        # proposal is in the status the planner reads at its next tick.
-        safety_config.update_period = 0.5 * sc.gait.planner_period
-        builder = DiagramBuilder()
-        planner = builder.AddNamedSystem(
-            "planner",
-            GaitPlanner(parts.plant, parts.model, parts.q_nominal, sc.gait, sc.safety, agents, rng),
-        )
-        safety = builder.AddNamedSystem(
-            "safety",
-            SupportPolygonSafety(
-                parts.plant,
-                parts.model,
-                safety_config,
-                non_sole_geometry_ids(parts.plant, parts.scene_graph, parts.model),
-            ),
-        )
-        smoother = builder.AddNamedSystem(
-            "smoother",
-            TargetSmoother(
-                parts.model,
-                sc.gait.smoother_natural_frequency,
-                safety_config.update_period,
-                parts.plant.num_positions(),
-            ),
-        )
-        builder.Connect(
-            planner.GetOutputPort("proposed_joint_targets"),
-            safety.GetInputPort("proposed_joint_targets"),
-        )
-        builder.Connect(planner.GetOutputPort("support_mode"), safety.GetInputPort("support_mode"))
-        builder.Connect(
-            safety.GetOutputPort("safety_status"), planner.GetInputPort("safety_status")
-        )
-        builder.Connect(
-            safety.GetOutputPort("approved_joint_targets"),
-            smoother.GetInputPort("approved_joint_targets"),
-        )
-        builder.ExportInput(planner.GetInputPort("estimated_state"), "estimated_state")
-        builder.ConnectInput("estimated_state", safety.GetInputPort("estimated_state"))
-        builder.ConnectInput("estimated_state", smoother.GetInputPort("estimated_state"))
-        builder.ExportInput(planner.GetInputPort("contact_results"), "contact_results")
-        builder.ConnectInput("contact_results", safety.GetInputPort("contact_results"))
-        builder.ExportOutput(smoother.GetOutputPort("desired_state"), "desired_state")
-        builder.ExportOutput(smoother.GetOutputPort("desired_acceleration"), "desired_acceleration")
-        builder.ExportOutput(planner.GetOutputPort("support_mode"), "support_mode")
-        builder.ExportOutput(planner.GetOutputPort("planner_status"), "planner_status")
-        builder.ExportOutput(safety.GetOutputPort("safety_status"), "safety_status")
-        builder.ExportOutput(
-            planner.GetOutputPort("proposed_joint_targets"), "proposed_joint_targets"
-        )
-        builder.ExportOutput(
-            safety.GetOutputPort("approved_joint_targets"), "approved_joint_targets"
-        )
-        diagram = builder.Build()
-        diagram.set_name("walk_targets")
-        return diagram
-
-    return build

@@ -20,17 +20,18 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.framework import EventStatus
 
-from atlas_drake.control import DIAGNOSTIC_NAMES
-from atlas_drake.diagram import Station, build_station, make_simulator, walk_targets
-from atlas_drake.gait import AGENT_NAMES, PLANNER_STATUS_NAMES, GaitPhase, make_agents
-from atlas_drake.learning import AgentFileError, ApproximateQAgent
-from atlas_drake.robot import SOLE
-from atlas_drake.safety import SAFETY_STATUS_NAMES, fall_monitor
-from atlas_drake.scenario import Scenario, dump_scenario
-from atlas_drake.traces import Trace, state_names, trace_from_station
+from atlas_drake.analysis.plots import save_all
+from atlas_drake.analysis.traces import Signal, Trace, state_names
+from atlas_drake.control.wrench import DIAGNOSTIC_NAMES
+from atlas_drake.planning.agents import WeightsFileError, load_agents, make_agents, save_agents
+from atlas_drake.planning.plan import AGENT_NAMES, PLANNER_STATUS_NAMES, GaitPhase
+from atlas_drake.robot.contact import SOLE
+from atlas_drake.safety.falls import fall_monitor
+from atlas_drake.safety.status import SAFETY_STATUS_NAMES
+from atlas_drake.sim.scenario import Scenario, dump_scenario
+from atlas_drake.sim.station import Station, build_station, make_simulator
+from atlas_drake.sim.walk_diagram import walk_targets
 
-WEIGHTS_FORMAT = "atlas_drake.agents"
-WEIGHTS_FORMAT_VERSION = 1
 #: After the planner reaches STAND the simulation goes on this long [s].
 STAND_HOLD = 1.0
 #: Simulated-time budget per requested step before the run is cut off [s].
@@ -50,38 +51,6 @@ class WalkResult:
     files: dict = field(default_factory=dict)  # name -> Path of what was written
 
 
-def load_agents(path, seed_sequence: np.random.SeedSequence) -> dict:
-    """The three agents from a weights.json; raises WalkError (one line)."""
-    try:
-        data = json.loads(Path(path).read_text())
-    except (OSError, json.JSONDecodeError) as e:
-        raise WalkError(f"cannot read weights file {path}: {e}") from None
-    if not isinstance(data, dict) or data.get("format") != WEIGHTS_FORMAT:
-        raise WalkError(f"{path} is not an atlas_drake weights file")
-    if data.get("format_version") != WEIGHTS_FORMAT_VERSION:
-        raise WalkError(f"{path}: weights format version {data.get('format_version')!r}")
-    agents = {}
-    for name, child in zip(AGENT_NAMES, seed_sequence.spawn(len(AGENT_NAMES)), strict=True):
-        try:
-            agents[name] = ApproximateQAgent.from_dict(
-                data["agents"][name], rng=np.random.default_rng(child)
-            )
-        except (KeyError, TypeError):
-            raise WalkError(f"{path}: no agent {name!r}") from None
-        except AgentFileError as e:
-            raise WalkError(f"{path}: agent {name}: {e}") from None
-    return agents
-
-
-def save_agents(agents: dict, path: Path) -> None:
-    data = {
-        "format": WEIGHTS_FORMAT,
-        "format_version": WEIGHTS_FORMAT_VERSION,
-        "agents": {name: agent.to_dict() for name, agent in agents.items()},
-    }
-    path.write_text(json.dumps(data))
-
-
 def walk(
     scenario: Scenario,
     folder: Path,
@@ -99,7 +68,10 @@ def walk(
     pretrain = {}
     start = time.perf_counter()
     if weights is not None:
-        agents = load_agents(weights, agent_seeds)
+        try:
+            agents = load_agents(weights, agent_seeds)
+        except WeightsFileError as e:
+            raise WalkError(str(e)) from None
     else:
         agents, results = make_agents(agent_seeds, pretrain=scenario.gait.pretrain)
         pretrain = {
@@ -138,8 +110,9 @@ def walk(
     context = simulator.get_context()
     station.diagram.ForcedPublish(context)  # log the final instant too (a fall, Ctrl-C)
 
-    trace = _trace(station, context, planner, safety, scenario, pretrain)
-    summary = summarize(trace, scenario, wall, pretrain_wall, station, planner, context)
+    plan = planner.plan(planner.GetMyContextFromRoot(context))
+    trace = _trace(station, context, plan, scenario, pretrain)
+    summary = summarize(trace, scenario, wall, pretrain_wall, station, plan, context)
     summary["interrupted"] = interrupted
     summary["fell"] = summary["fell"] or monitor.reason.startswith("fell")
     summary["end_reason"] = (
@@ -151,10 +124,8 @@ def walk(
         "weights": folder / "weights.json",
     }
     trace.save(files["traces"])
-    save_agents(agents, files["weights"])
+    save_agents(planner.agents(planner.GetMyContextFromRoot(context)), files["weights"])
     if plots:
-        from atlas_drake.plots import save_all
-
         files["plots"] = folder / "plots"
         save_all(trace, files["plots"])
     if replay and station.visualizer is not None:
@@ -239,7 +210,7 @@ class _Monitor:
             print(file=sys.stderr)
 
 
-def _trace(station, context, planner, safety, scenario, pretrain) -> Trace:
+def _trace(station, context, plan, scenario, pretrain) -> Trace:
     model = station.model
     joints = list(model.joint_names)
     names = {
@@ -265,12 +236,12 @@ def _trace(station, context, planner, safety, scenario, pretrain) -> Trace:
         },
         "penalty_band_width": scenario.safety.penalty_band_width,
         "goal_tolerance": scenario.safety.goal_tolerance,
-        "phases": planner.phase_log,
+        "phases": list(plan.phase_log),
         "sole_poses": [
-            {"t": p["t"], "left": p["left"], "right": p["right"]} for p in planner.phase_log
+            {"t": p["t"], "left": p["left"], "right": p["right"]} for p in plan.phase_log
         ],
-        "steps": planner.steps_log,
-        "episodes": [vars(e) for e in planner.episodes],
+        "steps": list(plan.steps_log),
+        "episodes": [vars(e) for e in plan.episodes],
         "scenario_yaml": dump_scenario(scenario),
         "seed": scenario.random_seed,
         "pretraining": pretrain,
@@ -278,7 +249,7 @@ def _trace(station, context, planner, safety, scenario, pretrain) -> Trace:
     return trace_from_station(station, context, names, meta)
 
 
-def summarize(trace, scenario, wall, pretrain_wall, station, planner, context) -> dict:
+def summarize(trace, scenario, wall, pretrain_wall, station, plan, context) -> dict:
     """The figures of summary.json (all measured from the trace and the systems)."""
     t_state = trace.signals["state"].times
     x = trace.signals["state"].data
@@ -291,17 +262,17 @@ def summarize(trace, scenario, wall, pretrain_wall, station, planner, context) -
     qi = station.model.q_index
     targets = trace.signals["targets"].data[:, : len(qi)]
     errors = np.degrees(np.abs(targets - x[:, qi]))
-    steps = planner.steps_log
+    steps = plan.steps_log
     lengths = [s["step_length_m"] for s in steps]
     durations = np.diff([scenario.gait.settle_duration] + [s["touchdown_time"] for s in steps])
     sim_time = float(context.get_time())
     ticks = station.controller.tick_times_us
     episodes = {
         name: {
-            "episodes": sum(e.agent == name for e in planner.episodes),
-            "reached_goal": sum(e.agent == name and e.reached_goal for e in planner.episodes),
-            "mean_return": _mean([e.episode_return for e in planner.episodes if e.agent == name]),
-            "mean_actions": _mean([e.steps for e in planner.episodes if e.agent == name]),
+            "episodes": sum(e.agent == name for e in plan.episodes),
+            "reached_goal": sum(e.agent == name and e.reached_goal for e in plan.episodes),
+            "mean_return": _mean([e.episode_return for e in plan.episodes if e.agent == name]),
+            "mean_actions": _mean([e.steps for e in plan.episodes if e.agent == name]),
         }
         for name in AGENT_NAMES
     }
@@ -341,3 +312,17 @@ def scenario_dict(scenario: Scenario) -> dict:
 
 def _mean(values) -> float | None:
     return float(np.mean(values)) if values else None
+
+
+def trace_from_station(station, context, column_names: dict, meta: dict) -> Trace:
+    """A Trace of every logger of a ``sim.station.Station`` in a simulated ``context``.
+
+    ``column_names`` maps a logger name to its column names (missing ones get
+    ``c0, c1, ...``).
+    """
+    signals = {}
+    for name in station.loggers:
+        times, data = station.log(name, context)
+        names = tuple(column_names.get(name, [f"c{i}" for i in range(data.shape[1])]))
+        signals[name] = Signal(times, data, names)
+    return Trace(signals, meta)

@@ -19,7 +19,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem, ValueProducer
 
-from atlas_drake.robot import AtlasModel
+from atlas_drake.robot.model import AtlasModel
 
 
 class TargetSmoother(LeafSystem):

@@ -83,20 +83,6 @@ class Trace:
         return cls(signals, meta)
 
 
-def trace_from_station(station, context, column_names: dict, meta: dict) -> Trace:
-    """A Trace of every logger of a ``diagram.Station`` in a simulated ``context``.
-
-    ``column_names`` maps a logger name to its column names (missing ones get
-    ``c0, c1, ...``).
-    """
-    signals = {}
-    for name in station.loggers:
-        times, data = station.log(name, context)
-        names = tuple(column_names.get(name, [f"c{i}" for i in range(data.shape[1])]))
-        signals[name] = Signal(times, data, names)
-    return Trace(signals, meta)
-
-
 def state_names(plant) -> list[str]:
     """Names of the plant's state entries (positions, then velocities)."""
     return list(plant.GetStateNames(add_model_instance_prefix=False))

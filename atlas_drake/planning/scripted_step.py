@@ -20,17 +20,11 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from atlas_drake.control import SupportMode
-from atlas_drake.kinematics import (
-    PostureSolver,
-    PostureTasks,
-    SwingPlan,
-    sole_poses,
-    swing_joint_path,
-)
-from atlas_drake.motion import Hold, JointPath, PostureShift
-from atlas_drake.robot import AtlasModel, foot_normal_forces
-from atlas_drake.scenario import LoadTransferConfig
+from atlas_drake.kinematics.motion import Hold, JointPath, PostureShift
+from atlas_drake.kinematics.posture import PostureSolver, PostureTasks, sole_poses, swing_joint_path
+from atlas_drake.planning.config import LoadTransferConfig
+from atlas_drake.robot.contact import SupportMode, other_side, single_support, touched_down
+from atlas_drake.robot.model import AtlasModel, foot_normal_forces
 
 
 class StepPhase(IntEnum):
@@ -52,6 +46,7 @@ class _StepState:
         self.mode = mode
         self.phase_start = 0.0
         self.touchdown_time = np.nan
+        self.swing_force = 0.0  # swing-foot normal force at the last update [N]
 
 
 class ScriptedStep(LeafSystem):
@@ -76,16 +71,10 @@ class ScriptedStep(LeafSystem):
         self._plant, self._model, self._config = plant, model, config
         self._context = plant.CreateDefaultContext()
         self._solver = PostureSolver(plant, model)
-        self._swing_plan = SwingPlan(
-            config.lift_height,
-            config.swing_duration,
-            config.landing_depth,
-            config.probe_depth,
-            config.touchdown_timeout,
-        )
+        self._swing_plan = config.swing
         self._stance = config.stance_foot
-        self._swing = "left" if self._stance == "right" else "right"
-        self._single = SupportMode.RIGHT if self._stance == "right" else SupportMode.LEFT
+        self._swing = other_side(self._stance)
+        self._single = single_support(self._stance)
         n = len(model.joint_names)
         nx = plant.num_positions() + plant.num_velocities()
         self._state_port = self.DeclareVectorInputPort("estimated_state", nx)
@@ -99,7 +88,6 @@ class ScriptedStep(LeafSystem):
         self.DeclareVectorOutputPort("desired_acceleration", n, self._calc_desired_acceleration)
         self.DeclareVectorOutputPort("support_mode", 1, self._calc_support_mode)
         self.DeclareVectorOutputPort("step_status", 3, self._calc_status)
-        self._last_swing_force = 0.0
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
 
     # ------------------------------------------------------------ outputs
@@ -115,7 +103,7 @@ class ScriptedStep(LeafSystem):
 
     def _calc_status(self, context, output):
         plan = self._plan_of(context)
-        output.SetFromVector([float(plan.phase), plan.touchdown_time, self._last_swing_force])
+        output.SetFromVector([float(plan.phase), plan.touchdown_time, plan.swing_force])
 
     def _plan_of(self, context) -> _StepState:
         return context.get_abstract_state(int(self._plan)).get_value()
@@ -129,7 +117,6 @@ class ScriptedStep(LeafSystem):
         plant.SetPositionsAndVelocities(ctx, x)
         q_meas = plant.GetPositions(ctx)
         forces = foot_normal_forces(plant, self._contact_port.Eval(context), self._model)
-        self._last_swing_force = forces[self._swing]
         cfg, qi = self._config, self._model.q_index
         new = None
         if plan.phase == StepPhase.START:
@@ -141,12 +128,12 @@ class ScriptedStep(LeafSystem):
                 motion = self._swing_motion(q_meas, plan.motion.q_end, t)
                 new = _StepState(motion, StepPhase.SWING, self._single)
         elif plan.phase == StepPhase.SWING:
-            if t >= plan.phase_start + cfg.swing_duration:
+            if t >= plan.phase_start + cfg.swing.duration:
                 new = _StepState(plan.motion, StepPhase.WAIT_TOUCHDOWN, self._single)
         lowering = plan.phase == StepPhase.WAIT_TOUCHDOWN or (
-            plan.phase == StepPhase.SWING and t > plan.phase_start + 0.5 * cfg.swing_duration
+            plan.phase == StepPhase.SWING and t > plan.phase_start + 0.5 * cfg.swing.duration
         )
-        if lowering and forces[self._swing] >= cfg.touchdown_force:
+        if touched_down(forces[self._swing], cfg.swing.touchdown_force, lowering):
             # Touch-down confirmed: re-anchor on the landed posture, shift back.
             target = self._com_over(q_meas, ("left", "right"))
             motion = PostureShift(q_meas[qi], target[qi], t, cfg.shift_duration)
@@ -157,11 +144,15 @@ class ScriptedStep(LeafSystem):
         elif plan.phase == StepPhase.SHIFT_BACK and t >= plan.motion.end_time:
             new = _StepState(Hold(plan.motion.q_end), StepPhase.STAND, SupportMode.DOUBLE)
             new.touchdown_time = plan.touchdown_time
-        if new is not None:
+        if new is None:  # same phase: a copy that records this update's force
+            new = _StepState(plan.motion, plan.phase, plan.mode)
+            new.phase_start, new.touchdown_time = plan.phase_start, plan.touchdown_time
+        else:
             new.phase_start = t
             if np.isnan(new.touchdown_time):
                 new.touchdown_time = plan.touchdown_time
-            state.get_mutable_abstract_state(int(self._plan)).set_value(new)
+        new.swing_force = forces[self._swing]
+        state.get_mutable_abstract_state(int(self._plan)).set_value(new)
         return EventStatus.Succeeded()
 
     def _com_over(self, q_meas: np.ndarray, sides) -> np.ndarray:

@@ -3,11 +3,14 @@
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from atlas_drake.control import SupportMode
+from atlas_drake.robot.contact import SupportMode
 
 
 class MotionTargets(LeafSystem):
-    """Outputs a motion (``atlas_drake.motion``) evaluated at the context time.
+    """Outputs a motion (``kinematics.motion``) evaluated at the context time.
+
+    (Not Drake's TrajectorySource: the controller takes the state and the acceleration
+    on two ports, and the motions here are closed-form, exact at any time.)
 
     Output ports: ``desired_state`` (60: q_d, v_d in actuator order [rad, rad/s]),
     ``desired_acceleration`` (30 [rad/s^2]), ``support_mode`` (1, constant).

@@ -1,0 +1,197 @@
+"""The CoM driver: the acting agent's moves, their rewards, vetoes and soundness checks.
+
+The agents' state is the compass direction from the *commanded* CoM (forward kinematics
+of the planner's own targets, with the stance soles where they measure) to the goal,
+and to the nearest point of the penalty band (``safety.polygon.penalty_direction``).
+Rewards (``learning.transition_reward``): +20 on reaching the goal region, -10 when the
+safety system vetoed the proposal (the move did not happen) or the measured CoM is in
+the penalty band (then the reverse action is executed), -0.001 otherwise. The veto
+verdict on a proposal arrives with the safety status one planner tick later (the
+safety system runs at twice the planner's rate).
+
+The driver keeps no state of its own: the plan (``planning.plan.Plan``), the agents
+and the random generator are passed in, and live in the planner's Context.
+"""
+
+import numpy as np
+
+from atlas_drake.kinematics.posture import PostureError
+from atlas_drake.learning import (
+    GOAL,
+    PENALTY,
+    REVERSE_ACTION,
+    direction_index,
+    state_from_vectors,
+    transition_reward,
+)
+from atlas_drake.planning.action_maps import ActionMap
+from atlas_drake.planning.config import GaitConfig
+from atlas_drake.planning.plan import EpisodeLog, Macro, Plan
+from atlas_drake.planning.robot_view import RobotView
+from atlas_drake.robot.contact import SupportMode
+from atlas_drake.safety import polygon
+from atlas_drake.safety.config import SafetyConfig
+
+
+class ComDriver:
+    """One planner tick of the acting agent (see the module docstring)."""
+
+    def __init__(
+        self, view: RobotView, action_map: ActionMap, config: GaitConfig, safety: SafetyConfig
+    ):
+        self._view, self._map, self._config, self._safety = view, action_map, config, safety
+        model = view.model
+        self._knees = np.array([model.index(f"{p}_leg_kny") for p in ("l", "r")])
+        # The joints the action maps move (legs and back), whose limits an action checks.
+        self._moved = np.concatenate([model.leg("left"), model.leg("right"), model.groups["back"]])
+
+    # -- episodes --------------------------------------------------------------
+    @staticmethod
+    def begin_episode(plan: Plan, agent: str, t: float) -> None:
+        plan.agent, plan.pending = agent, None
+        plan.episode_return, plan.episode_steps, plan.episode_start = 0.0, 0, t
+
+    @staticmethod
+    def end_episode(plan: Plan, t: float, reached: bool) -> None:
+        """Records the acting agent's episode (none acting: nothing)."""
+        if plan.agent is None:
+            return
+        log = EpisodeLog(
+            plan.agent, plan.episode_start, t, plan.episode_steps, plan.episode_return, reached
+        )
+        plan.episodes = (*plan.episodes, log)
+        plan.episode_counts = {
+            **plan.episode_counts,
+            plan.agent: plan.episode_counts[plan.agent] + 1,
+        }
+
+    # -- the tick --------------------------------------------------------------
+    def drive(self, plan: Plan, status, stance, agents: dict, rng: np.random.Generator) -> bool:
+        """One planner tick of the acting agent; True once the goal is reached.
+
+        ``status``: the safety status (``SafetyStatus``); ``stance``: the stance sides;
+        ``agents``: name -> ApproximateQAgent (updated in place: they are the Context's
+        copies); ``rng``: the planner's generator (from the Context).
+
+        An action is a compass move of one grid unit (``action_unit``), the
+        displacement unit of the scaled training world, executed as ``com_increment``
+        steps, one per tick. It ends early on reaching the goal region, on a veto, on
+        a kinematic refusal, or when the measured CoM enters the penalty band (then
+        the reverse move is executed, as in the thesis). At its end the agent learns
+        from the transition and, unless the goal was reached, picks the next action.
+        """
+        macro = plan.pending
+        punished = False
+        if macro is not None:
+            if status.vetoed > 0.5:
+                plan.q_cmd = macro.q_last_approved  # the last increment never happened
+                plan.vetoes += 1
+                punished = True
+            elif status.in_penalty > 0.5 and not macro.reverse:
+                punished = True
+            elif macro.ticks_left > 0 and not self.in_goal(plan, plan.q_cmd):
+                view = self._view
+                try:
+                    q_new = self._map.apply(
+                        plan.q_cmd,
+                        macro.action,
+                        stance,
+                        view.measured,
+                        view.plant,
+                        view.model,
+                        self._increment(stance),
+                    )
+                except PostureError:  # no posture does it: refused like a joint limit
+                    q_new = None
+                if q_new is not None and self._reachable(
+                    q_new, plan.q_cmd, stance, self._increment(stance)
+                ):
+                    macro.q_last_approved, plan.q_cmd = plan.q_cmd, q_new
+                    macro.ticks_left -= 1
+                    if macro.ticks_left > 0 and not self.in_goal(plan, plan.q_cmd):
+                        return False
+                else:
+                    punished = True  # a joint limit, a straight knee or a moving sole
+            plan.penalties += int(punished)
+            s_next = self._agent_state(plan, stance)
+            if not macro.reverse:
+                reward = transition_reward(s_next == GOAL and not punished, punished)
+                agents[plan.agent].update(
+                    macro.state, macro.action, reward, PENALTY if punished else s_next, punished
+                )
+                plan.reward = reward
+                plan.episode_return += reward
+            plan.pending = None
+            if punished and status.in_penalty > 0.5 and not macro.reverse:
+                self._start_action(plan, s_next, REVERSE_ACTION[macro.action], reverse=True)
+                return False
+        else:
+            s_next = self._agent_state(plan, stance)
+        plan.agent_state = s_next
+        if s_next == GOAL:
+            return True
+        if s_next == PENALTY:  # the commanded CoM is in the band: head for the goal
+            toward_goal = direction_index(
+                self._view.goal_point(plan.goal_kind) - self._view.commanded_com(plan.q_cmd)[:2]
+            )
+            self._start_action(plan, s_next, toward_goal, reverse=True)
+            return False
+        self._start_action(plan, s_next, agents[plan.agent].act(s_next, rng))
+        return False
+
+    def in_goal(self, plan: Plan, q: np.ndarray) -> bool:
+        """Whether the CoM of commanded positions q is in the goal region."""
+        com = self._view.commanded_com(q)
+        goal = self._view.goal_point(plan.goal_kind)
+        return polygon.in_goal_region(goal, com, self._safety.goal_tolerance)
+
+    def _start_action(self, plan: Plan, state: int, action: int, reverse: bool = False):
+        cfg = self._config
+        ticks = max(1, int(round(cfg.action_unit / cfg.com_increment)))
+        if plan.mode != SupportMode.DOUBLE:
+            ticks = max(1, int(round(cfg.single_action_unit / cfg.single_com_increment)))
+        plan.pending = Macro(state, int(action), ticks, plan.q_cmd, reverse)
+        plan.action = int(action)
+        plan.episode_steps += int(not reverse)
+
+    def _increment(self, stance) -> float:
+        """CoM displacement of one tick of an action [m]."""
+        cfg = self._config
+        return cfg.com_increment if len(stance) == 2 else cfg.single_com_increment
+
+    def _reachable(self, q_new: np.ndarray, q_old: np.ndarray, stance, increment: float) -> bool:
+        """Whether one increment of an action is a sound move: within the joint limits,
+        knees bent by ``min_knee_bend``, every joint moved by less than
+        ``max_joint_step``, the commanded CoM moved by ``min_com_step_ratio`` to
+        ``max_com_step_ratio`` increments (not stuck at a limit, no IK jump), and the
+        stance soles within ``sole_drift_tolerance`` of where they measure."""
+        view, cfg, moved = self._view, self._config, self._moved
+        model = view.model
+        joints = q_new[model.q_index]
+        if np.max(np.abs(joints - q_old[model.q_index])) > cfg.max_joint_step:
+            return False
+        shift = np.linalg.norm(view.commanded_com(q_new)[:2] - view.commanded_com(q_old)[:2])
+        if not cfg.min_com_step_ratio * increment <= shift <= cfg.max_com_step_ratio * increment:
+            return False
+        if np.any(joints[moved] < model.position_lower[moved]) or np.any(
+            joints[moved] > model.position_upper[moved]
+        ):
+            return False
+        if np.any(joints[self._knees] < cfg.min_knee_bend):
+            return False
+        commanded = view.commanded_sole_poses(q_new, stance)
+        measured = view.sole_poses(stance)
+        return all(
+            np.linalg.norm(commanded[s].translation() - measured[s].translation())
+            < cfg.sole_drift_tolerance
+            for s in stance
+        )
+
+    def _agent_state(self, plan: Plan, stance) -> int:
+        view = self._view
+        soles = view.sole_poses(stance)
+        support = polygon.support_polygon([polygon.sole_polygon(X) for X in soles.values()])
+        com = view.commanded_com(plan.q_cmd)[:2]
+        goal = view.goal_point(plan.goal_kind)
+        band = polygon.penalty_direction(support, com, self._safety.penalty_band_width)
+        return state_from_vectors(goal - com, band, goal_tolerance=self._safety.goal_tolerance)

@@ -1,0 +1,249 @@
+"""The gait cycle's phase machine: one planner tick of a ``Plan`` value.
+
+Phases (``GaitPhase``), one tick per ``GaitConfig.planner_period``:
+
+1. SETTLE: hold the measured posture for ``settle_duration``.
+2. SHIFT (double support): agent ``double`` moves the CoM, one compass action per
+   tick, to the goal: the centre of the sole further ahead (the right one if neither).
+3. CONVERGE: the *commanded* CoM reached the goal; wait until the *measured* CoM is
+   within the goal tolerance too (the body lags its targets).
+4. SWING (single support on the goal foot): the swing leg follows the computed path
+   (``kinematics.posture.SwingSolePath``, in the world frame: lift, forward so the
+   landing sole ends ``step_length`` ahead of the stance sole, lower, then probe down;
+   the swing leg's joints are solved for it each tick); whenever the commanded CoM
+   leaves the stance sole's goal region (the swing leg's mass moves it) agent
+   ``single_left`` / ``single_right`` acts to bring it back. Touch-down is confirmed by
+   the swing foot's contact force.
+5. REANCHOR (double support): the targets are re-anchored on the measured landed
+   posture and moved, over ``reanchor_duration``, to the posture with both soles where
+   they are, the CoM where it is, the pelvis upright at the nominal height and the
+   back joints at nominal (this undoes the torso pitch the ``thesis`` map uses).
+6. Back to 2 with the other foot, until ``steps`` steps are done; then FINAL_SHIFT
+   to the middle of the two sole centres, and STAND.
+STOPPED is entered on a fall, a missed touch-down, a timeout or a posture the
+kinematics cannot reach.
+
+``GaitCycle.advance`` changes the plan value it is given (a fresh copy made by the
+planner system) and nothing else: the agents and the generator it is passed are the
+Context's.
+"""
+
+import copy
+
+import numpy as np
+
+from atlas_drake.kinematics.motion import PostureShift
+from atlas_drake.kinematics.posture import (
+    PostureSolver,
+    PostureTasks,
+    SwingSolePath,
+    place_on_sole,
+    swing_leg_ik,
+)
+from atlas_drake.planning.com_driver import ComDriver
+from atlas_drake.planning.config import GaitConfig
+from atlas_drake.planning.plan import GaitPhase, Plan
+from atlas_drake.planning.robot_view import RobotView
+from atlas_drake.robot.contact import SIDES, SupportMode, other_side, single_support, touched_down
+from atlas_drake.safety import polygon
+from atlas_drake.safety.config import SafetyConfig
+
+BOTH = ("left", "right")
+
+
+class GaitCycle:
+    """The phase machine over a ``Plan`` (see the module docstring)."""
+
+    def __init__(
+        self,
+        view: RobotView,
+        solver: PostureSolver,
+        driver: ComDriver,
+        config: GaitConfig,
+        safety: SafetyConfig,
+        q_nominal: np.ndarray,
+        pelvis_z: float,
+    ):
+        self._view, self._solver, self._driver = view, solver, driver
+        self._config, self._safety = config, safety
+        self._q_nominal = np.array(q_nominal)
+        self._pelvis_z = pelvis_z
+        self._back = view.model.groups["back"]
+
+    def advance(self, plan: Plan, t: float, fallen: bool, status, swing_forces, agents, rng):
+        """One tick: ``plan`` (a fresh copy) moves on. ``fallen``: the safety system saw
+        a fall; ``status``: its ``SafetyStatus``; ``swing_forces()``: side -> ground
+        normal force [N] (evaluated only in SWING). The measured state is already in
+        the view."""
+        plan.pending = copy.copy(plan.pending)
+        plan.action, plan.reward = -1, 0.0
+        cfg = self._config
+        phase_before = plan.phase
+        if fallen and plan.phase != GaitPhase.STOPPED:
+            self.stop(plan, t, "the safety system detected a fall")
+        phase = plan.phase
+        if phase == GaitPhase.SETTLE:
+            if t >= plan.phase_start + cfg.settle_duration:
+                self._start_shift(plan, t, final=cfg.steps == 0)
+        elif phase in (GaitPhase.SHIFT, GaitPhase.FINAL_SHIFT):
+            self._shift_tick(plan, t, status, agents, rng)
+        elif phase == GaitPhase.CONVERGE:
+            self._converge_tick(plan, t)
+        elif phase == GaitPhase.SWING:
+            self._swing_tick(plan, t, status, swing_forces, agents, rng)
+        elif phase == GaitPhase.REANCHOR:
+            q = plan.q_cmd.copy()
+            q[self._view.model.q_index] = plan.reanchor.eval(t)[0]
+            plan.q_cmd = self._place_base(q, BOTH)
+            if t >= plan.reanchor.end_time:
+                self._start_shift(plan, t, final=plan.steps_completed >= cfg.steps)
+        if plan.phase != phase_before or not plan.phase_log:
+            self.log_phase(plan, t)
+
+    def finish(self, plan: Plan) -> None:
+        """The plan's outputs that depend on the measured state: goal and commanded CoM."""
+        plan.commanded_com = self._view.commanded_com(plan.q_cmd)
+        plan.goal_xy = self._view.goal_point(plan.goal_kind)
+
+    def log_phase(self, plan: Plan, t: float) -> None:
+        """Records a phase change: time, phase, goal, support mode and the sole poses."""
+        soles = self._view.sole_poses()
+        entry = {
+            "t": t,
+            "phase": plan.phase.name,
+            "goal_kind": plan.goal_kind,
+            "goal_xy": [float(v) for v in self._view.goal_point(plan.goal_kind)],
+            "support_mode": int(plan.mode),
+        }
+        for side, X in soles.items():
+            R = X.rotation().matrix()
+            yaw = float(np.arctan2(R[1, 0], R[0, 0]))
+            entry[side] = [float(X.translation()[0]), float(X.translation()[1]), yaw]
+        plan.phase_log = (*plan.phase_log, entry)
+
+    def stop(self, plan: Plan, t: float, message: str) -> None:
+        """STOPPED: hold the commanded posture, in the support mode of the moment."""
+        if plan.agent is not None:
+            self._driver.end_episode(plan, t, reached=False)
+        plan.phase, plan.phase_start, plan.message = GaitPhase.STOPPED, t, message
+        plan.agent, plan.pending = None, None
+        plan.v_cmd = np.zeros_like(plan.v_cmd)
+
+    # -- double support ------------------------------------------------------
+    def _start_shift(self, plan: Plan, t: float, final: bool = False):
+        soles = self._view.sole_poses()
+        if final:
+            plan.goal_kind = "both"
+        else:
+            x = {s: soles[s].translation()[0] for s in SIDES}
+            plan.goal_kind = "left" if x["left"] > x["right"] + 1e-3 else "right"
+        plan.phase = GaitPhase.FINAL_SHIFT if final else GaitPhase.SHIFT
+        plan.mode = SupportMode.DOUBLE
+        plan.v_cmd = np.zeros_like(plan.v_cmd)
+        self._driver.begin_episode(plan, "double", t)
+        plan.phase_start = t
+
+    def _shift_tick(self, plan: Plan, t: float, status, agents, rng):
+        if self._driver.drive(plan, status, BOTH, agents, rng):
+            self._driver.end_episode(plan, t, reached=True)
+            plan.phase, plan.phase_start = GaitPhase.CONVERGE, t
+        elif t > plan.phase_start + self._config.episode_timeout:
+            self.stop(plan, t, "the CoM shift did not reach its goal in time")
+
+    def _converge_tick(self, plan: Plan, t: float):
+        """Wait until the measured CoM is in the goal region, or has caught up with the
+        commanded CoM (which is in it) to ``converge_fraction`` of the goal tolerance."""
+        view = self._view
+        com = view.com()
+        tol = self._safety.goal_tolerance
+        lag = np.linalg.norm(com[:2] - view.commanded_com(plan.q_cmd)[:2])
+        caught_up = lag <= self._config.converge_fraction * tol
+        if caught_up or polygon.in_goal_region(view.goal_point(plan.goal_kind), com, tol):
+            if plan.goal_kind == "both":
+                plan.phase, plan.phase_start = GaitPhase.STAND, t
+            else:
+                self._start_swing(plan, t)
+        elif t > plan.phase_start + self._config.goal_settle_timeout:
+            self.stop(plan, t, "the measured CoM did not settle in the goal region")
+
+    # -- single support ------------------------------------------------------
+    def _start_swing(self, plan: Plan, t: float):
+        stance = plan.goal_kind
+        swing = other_side(stance)
+        soles = self._view.sole_poses()
+        land = soles[swing].translation().copy()
+        land[0] = soles[stance].translation()[0] + self._config.step_length
+        plan.q_cmd = place_on_sole(self._solver, plan.q_cmd, stance, soles[stance])
+        X_start = self._view.commanded_sole_poses(plan.q_cmd, (swing,))[swing]
+        plan.swing_motion = SwingSolePath(X_start, land, self._config.swing, t)
+        plan.mode = single_support(stance)
+        plan.phase, plan.phase_start = GaitPhase.SWING, t
+        plan.agent, plan.pending = None, None
+
+    def _swing_tick(self, plan: Plan, t: float, status, swing_forces, agents, rng):
+        cfg, model = self._config, self._view.model
+        stance = plan.goal_kind
+        swing = other_side(stance)
+        leg = model.leg(swing)
+        # The swing sole follows its world path whatever the agent does to the body:
+        # the swing leg's joints are solved each tick for the commanded body.
+        q_before = plan.q_cmd[model.q_index[leg]].copy()
+        q_cmd = self._place_base(plan.q_cmd, (stance,))
+        plan.q_cmd = swing_leg_ik(self._solver, q_cmd, swing, plan.swing_motion.pose(t))
+        plan.v_cmd = np.zeros_like(plan.v_cmd)
+        plan.v_cmd[leg] = (plan.q_cmd[model.q_index[leg]] - q_before) / cfg.planner_period
+        plan.swing_force = swing_forces()[swing]
+        agent_name = f"single_{stance}"
+        if plan.agent == agent_name or not self._driver.in_goal(plan, plan.q_cmd):
+            if plan.agent != agent_name:
+                self._driver.begin_episode(plan, agent_name, t)
+            if self._driver.drive(plan, status, (stance,), agents, rng):
+                self._driver.end_episode(plan, t, reached=True)
+                plan.agent = None
+        lowering = t > plan.phase_start + cfg.touchdown_search_fraction * cfg.swing.duration
+        if touched_down(plan.swing_force, cfg.swing.touchdown_force, lowering):
+            if plan.agent is not None:
+                self._driver.end_episode(plan, t, reached=False)
+            self._touchdown(plan, t)
+        elif t > plan.swing_motion.end_time:
+            self.stop(plan, t, "touch-down was not confirmed by contact force")
+
+    def _touchdown(self, plan: Plan, t: float):
+        """Re-anchor on the measured landed posture, then normalise it (REANCHOR)."""
+        view, model = self._view, self._view.model
+        q_meas = view.plant.GetPositions(view.measured).copy()
+        soles = view.sole_poses()
+        com = view.com()
+        q_start = q_meas.copy()
+        q_start[model.q_index[self._back]] = self._q_nominal[model.q_index[self._back]]
+        target = self._solver.solve(q_start, PostureTasks(soles, com[:2], pelvis_z=self._pelvis_z))
+        target_joints = np.clip(target[model.q_index], model.position_lower, model.position_upper)
+        plan.reanchor = PostureShift(
+            q_meas[model.q_index], target_joints, t, self._config.reanchor_duration
+        )
+        plan.q_cmd = q_meas
+        plan.v_cmd = np.zeros_like(plan.v_cmd)
+        plan.mode = SupportMode.DOUBLE
+        plan.steps_completed += 1
+        stance = plan.goal_kind
+        swing = other_side(stance)
+        land, base = soles[swing].translation(), soles[stance].translation()
+        step = {
+            "index": plan.steps_completed,
+            "swing": swing,
+            "stance": stance,
+            "touchdown_time": t,
+            "step_length_m": float(land[0] - base[0]),
+            "landing_xy": [float(land[0]), float(land[1])],
+            "stance_xy": [float(base[0]), float(base[1])],
+            "swing_start_time": plan.phase_start,
+        }
+        plan.steps_log = (*plan.steps_log, step)
+        plan.phase, plan.phase_start = GaitPhase.REANCHOR, t
+        plan.agent, plan.pending, plan.swing_force = None, None, 0.0
+
+    def _place_base(self, q: np.ndarray, stance) -> np.ndarray:
+        """q with its base moved so the (last) stance sole is where it measures now."""
+        side = stance[-1]
+        X_WS = self._view.sole_poses((side,))[side]
+        return place_on_sole(self._solver, q, side, X_WS)

@@ -1,0 +1,211 @@
+"""GaitPlanner: the thesis' static gait cycle, with three approximate-Q-learning agents.
+
+A thin LeafSystem over named parts:
+- ``planning.phases.GaitCycle``: the phase machine (SETTLE, SHIFT, CONVERGE, SWING,
+  REANCHOR, FINAL_SHIFT, STAND, STOPPED), one tick of a ``Plan`` value;
+- ``planning.com_driver.ComDriver``: the acting agent's moves, rewards and checks;
+- ``planning.action_maps``: how an action becomes joint targets;
+- ``planning.plan``: the plan value, its records and the status names.
+
+All of the planner's state is in its Context (abstract state): the plan (with the
+phase changes, touch-downs and episodes it recorded), the three agents (weights and
+visit counts, learning online) and the random generator of its decisions. Two
+simulators of one diagram, or a re-initialised one, share nothing.
+"""
+
+import copy
+from dataclasses import is_dataclass
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.plant import ContactResults, MultibodyPlant
+from pydrake.systems.framework import EventStatus, LeafSystem
+
+from atlas_drake.kinematics.posture import PostureError, PostureSolver
+from atlas_drake.planning.action_maps import make_action_map
+from atlas_drake.planning.com_driver import ComDriver
+from atlas_drake.planning.config import GaitConfig
+from atlas_drake.planning.phases import GaitCycle
+from atlas_drake.planning.plan import PLANNER_STATUS_NAMES, GaitPhase, Plan
+from atlas_drake.planning.robot_view import RobotView
+from atlas_drake.robot.model import AtlasModel, foot_normal_forces
+from atlas_drake.safety.config import SafetyConfig
+from atlas_drake.safety.status import SAFETY_STATUS_NAMES
+from atlas_drake.safety.system import SafetyStatus
+
+
+class Learners:
+    """The agents (name -> ApproximateQAgent) and the generator of the planner's random
+    choices: abstract state of the planner, copied with the Context."""
+
+    def __init__(self, agents: dict, rng: np.random.Generator):
+        self.agents, self.rng = agents, rng
+
+    def __deepcopy__(self, memo):
+        # The framework copies the planner's state at every update (an unrestricted
+        # update works on a copy): copy the agents' lists of numbers as flat lists
+        # (their items are immutable), 20x cheaper than a generic deep copy.
+        agents = {name: _copy_agent(agent, memo) for name, agent in self.agents.items()}
+        return Learners(agents, copy.deepcopy(self.rng, memo))
+
+
+def _copy_agent(agent, memo):
+    new = copy.copy(agent)
+    for name, value in vars(agent).items():
+        if isinstance(value, list) and (not value or isinstance(value[0], (int, float))):
+            setattr(new, name, list(value))  # a flat list of numbers
+        elif is_dataclass(value) and value.__dataclass_params__.frozen:
+            pass  # immutable: shared
+        else:
+            setattr(new, name, copy.deepcopy(value, memo))
+    return new
+
+
+class GaitPlanner(LeafSystem):
+    """The gait cycle and the three learning agents (see the module docstring).
+
+    Input ports:
+    - ``estimated_state`` (nq + nv): plant state [m, rad, m/s, rad/s].
+    - ``safety_status`` (``len(SAFETY_STATUS_NAMES)``): the safety system's status.
+    - ``contact_results`` (ContactResults): for touch-down.
+
+    Output ports (from the state: no direct feedthrough):
+    - ``proposed_joint_targets`` (60): q_d then v_d of the 30 joints, actuator order
+      [rad, rad/s].
+    - ``support_mode`` (1): ``SupportMode``.
+    - ``planner_status`` (``len(PLANNER_STATUS_NAMES)``): see PLANNER_STATUS_NAMES.
+
+    ``agents`` and ``rng`` are the initial value of the learners' state (deep-copied
+    into each new context); ``set_learners`` replaces them in one context.
+    """
+
+    def __init__(
+        self,
+        plant: MultibodyPlant,
+        model: AtlasModel,
+        q_nominal: np.ndarray,
+        config: GaitConfig,
+        safety_config: SafetyConfig,
+        agents: dict,
+        rng: np.random.Generator,
+    ):
+        super().__init__()
+        self._plant, self._model, self._config = plant, model, config
+        self._view = view = RobotView(plant, model)
+        solver = PostureSolver(plant, model)
+        pelvis_z = _pelvis_height(plant, model, q_nominal)
+        action_map = make_action_map(
+            config.action_map, plant, model, q_nominal, solver, pelvis_z, config
+        )
+        self._driver = ComDriver(view, action_map, config, safety_config)
+        self._cycle = GaitCycle(
+            view, solver, self._driver, config, safety_config, q_nominal, pelvis_z
+        )
+        n = len(model.joint_names)
+        nx = plant.num_positions() + plant.num_velocities()
+        self._state_port = self.DeclareVectorInputPort("estimated_state", nx)
+        self._status_port = self.DeclareVectorInputPort("safety_status", len(SAFETY_STATUS_NAMES))
+        self._contact_port = self.DeclareAbstractInputPort(
+            "contact_results", AbstractValue.Make(ContactResults())
+        )
+        self._plan = self.DeclareAbstractState(
+            AbstractValue.Make(Plan(GaitPhase.SETTLE, np.array(q_nominal), np.zeros(n)))
+        )
+        self._learners = self.DeclareAbstractState(
+            AbstractValue.Make(Learners(copy.deepcopy(agents), copy.deepcopy(rng)))
+        )
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(config.planner_period, 0.0, self._update)
+        plan_ticket = {self.abstract_state_ticket(self._plan)}
+        self.DeclareVectorOutputPort(
+            "proposed_joint_targets", 2 * n, self._calc_targets, prerequisites_of_calc=plan_ticket
+        )
+        self.DeclareVectorOutputPort(
+            "support_mode", 1, self._calc_mode, prerequisites_of_calc=plan_ticket
+        )
+        self.DeclareVectorOutputPort(
+            "planner_status",
+            len(PLANNER_STATUS_NAMES),
+            self._calc_status,
+            prerequisites_of_calc=plan_ticket,
+        )
+
+    # ------------------------------------------------------------ the context
+    def plan(self, context) -> Plan:
+        """The phase machine's state in a (planner) context: phase, steps_completed,
+        phase_log, steps_log, episodes, ..."""
+        return context.get_abstract_state(int(self._plan)).get_value()
+
+    def message(self, context) -> str:
+        """Why the planner stopped ('' when it did not)."""
+        return self.plan(context).message
+
+    def agents(self, context) -> dict:
+        """name -> ApproximateQAgent in a (planner) context, as they have learned so far."""
+        return context.get_abstract_state(int(self._learners)).get_value().agents
+
+    def set_learners(self, context, agents: dict, rng: np.random.Generator) -> None:
+        """Puts (copies of) agents and a generator into a (planner) context."""
+        value = Learners(copy.deepcopy(agents), copy.deepcopy(rng))
+        context.get_mutable_abstract_state(int(self._learners)).set_value(value)
+
+    # ---------------------------------------------------------------- outputs
+    def _calc_targets(self, context, output):
+        plan = self.plan(context)
+        output.SetFromVector(np.concatenate([plan.q_cmd[self._model.q_index], plan.v_cmd]))
+
+    def _calc_mode(self, context, output):
+        output.SetFromVector([float(self.plan(context).mode)])
+
+    def _calc_status(self, context, output):
+        output.SetFromVector(self.plan(context).status_vector())
+
+    # ---------------------------------------------------------------- updates
+    def _initialize(self, context, state):
+        x = self._state_port.Eval(context)
+        self._view.set_measured(x)
+        q = x[: self._plant.num_positions()].copy()
+        plan = Plan(GaitPhase.SETTLE, q, np.zeros(len(self._model.joint_names)))
+        plan.phase_start = context.get_time()
+        self._cycle.finish(plan)
+        state.get_mutable_abstract_state(int(self._plan)).set_value(plan)
+        return EventStatus.Succeeded()
+
+    def _update(self, context, state):
+        """One tick. ``state`` is the framework's copy of the context's state: the
+        learners in it are changed in place; the plan gets a new value."""
+        t = context.get_time()
+        x = self._state_port.Eval(context)
+        status = SafetyStatus(self._status_port.Eval(context))
+        self._view.set_measured(x)
+        learners = state.get_mutable_abstract_state(int(self._learners)).get_mutable_value()
+        # A new plan value: the one in the context is never modified in place.
+        plan = copy.copy(self.plan(context))
+        try:
+            self._cycle.advance(
+                plan,
+                t,
+                status.fallen > 0.5,
+                status,
+                lambda: self._swing_forces(context),
+                learners.agents,
+                learners.rng,
+            )
+        except PostureError as e:
+            # A swing, re-anchor or base placement with no solution: stop and stand.
+            plan = copy.copy(self.plan(context))
+            self._cycle.stop(plan, t, f"no posture for the targets ({e})")
+            self._cycle.log_phase(plan, t)
+        self._cycle.finish(plan)
+        state.get_mutable_abstract_state(int(self._plan)).set_value(plan)
+        return EventStatus.Succeeded()
+
+    def _swing_forces(self, context) -> dict:
+        """side -> ground normal force on that foot [N]."""
+        return foot_normal_forces(self._plant, self._contact_port.Eval(context), self._model)
+
+
+def _pelvis_height(plant, model, q) -> float:
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositions(ctx, q)
+    return float(model.pelvis(plant).EvalPoseInWorld(ctx).translation()[2])

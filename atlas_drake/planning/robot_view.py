@@ -1,0 +1,49 @@
+"""The planner's view of the robot: the measured state and forward kinematics of commands."""
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+
+from atlas_drake.kinematics.posture import sole_poses
+from atlas_drake.robot.contact import SIDES
+from atlas_drake.robot.model import AtlasModel, com_position
+from atlas_drake.safety.polygon import goal_point
+
+
+class RobotView:
+    """Two scratch plant contexts: ``measured`` (set from the estimated state at the start
+    of every planner update) and one for forward kinematics of commanded positions.
+
+    Neither carries information between updates: both are overwritten before use.
+    """
+
+    def __init__(self, plant: MultibodyPlant, model: AtlasModel):
+        self.plant, self.model = plant, model
+        self.measured = plant.CreateDefaultContext()
+        self._commanded = plant.CreateDefaultContext()
+
+    def set_measured(self, x: np.ndarray) -> None:
+        """Plant positions and velocities (nq + nv) of this update."""
+        self.plant.SetPositionsAndVelocities(self.measured, x)
+
+    def sole_poses(self, sides=SIDES) -> dict:
+        """side -> measured X_WS."""
+        return sole_poses(self.plant, self.measured, self.model, sides)
+
+    def com(self) -> np.ndarray:
+        """Measured p_WCm (3) [m]."""
+        return com_position(self.plant, self.measured, self.model)
+
+    def commanded_com(self, q_cmd: np.ndarray) -> np.ndarray:
+        """p_WCm (3) of commanded plant positions [m]."""
+        self.plant.SetPositions(self._commanded, q_cmd)
+        return com_position(self.plant, self._commanded, self.model)
+
+    def commanded_sole_poses(self, q_cmd: np.ndarray, sides=SIDES) -> dict:
+        """side -> X_WS of commanded plant positions."""
+        self.plant.SetPositions(self._commanded, q_cmd)
+        return sole_poses(self.plant, self._commanded, self.model, sides)
+
+    def goal_point(self, goal_kind: str) -> np.ndarray:
+        """(2,) the CoM goal: the measured centre of the goal sole, or of both."""
+        centres = {s: X.translation()[:2] for s, X in self.sole_poses().items()}
+        return goal_point(centres, goal_kind)

@@ -1,0 +1,20 @@
+"""Atlas's joint groups, by joint name (free of Drake)."""
+
+#: Joint groups by name pattern: group -> predicate on the joint name.
+JOINT_GROUPS = {
+    "left_leg": lambda n: n.startswith("l_leg_"),
+    "right_leg": lambda n: n.startswith("r_leg_"),
+    "back": lambda n: n.startswith("back_"),
+    "left_arm": lambda n: n.startswith("l_arm_"),
+    "right_arm": lambda n: n.startswith("r_arm_"),
+    "neck": lambda n: n.startswith("neck_"),
+}
+#: The gain groups of ``ControllerConfig.gains`` in terms of JOINT_GROUPS.
+GAIN_GROUP_MEMBERS = {
+    "legs": ("left_leg", "right_leg"),
+    "back": ("back",),
+    "arms": ("left_arm", "right_arm"),
+    "neck": ("neck",),
+}
+#: The six joints of each leg, hip to ankle.
+LEG_JOINT_SUFFIXES = ("hpz", "hpx", "hpy", "kny", "aky", "akx")

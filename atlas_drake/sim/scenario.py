@@ -1,0 +1,187 @@
+"""Every parameter of a run, as dataclasses loadable from YAML.
+
+The pattern is Drake's ``examples/hardware_sim``: one ``Scenario`` dataclass whose
+fields all carry a comment with their units, read with pydrake's ``yaml_load_typed``
+so that a YAML file only needs the fields it changes::
+
+    scenario = load_scenario("my_scenario.yaml")           # defaults + overrides
+    scenario = load_scenario(data="controller: {mode: pd_gravity}")
+
+Unknown field names and bad values raise :class:`ScenarioError` with a one-line
+message; every numeric field is checked to be finite and inside its range (the
+``RANGES`` of each config class, ``atlas_drake.validation``). (No ``from __future__
+import annotations`` here: ``yaml_load_typed`` needs the field types as real types.)
+The caller's scenario is never modified by the code that uses it.
+"""
+
+import copy
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import ClassVar
+
+from atlas_drake_models import ATLAS_PACKAGE_DIR, ATLAS_URL
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.analysis import SimulatorConfig
+from pydrake.visualization import VisualizationConfig
+
+from atlas_drake.control.config import ControllerConfig
+from atlas_drake.planning.config import GaitConfig, LoadTransferConfig
+from atlas_drake.safety.config import SafetyConfig
+from atlas_drake.validation import Range, ScenarioError, check, check_ranges, check_value, positive
+
+__all__ = ["Scenario", "ScenarioError", "StandConfig", "load_scenario", "dump_scenario"]
+
+
+@dataclass
+class StandConfig:
+    """The nominal standing posture (``robot.model.nominal_posture``)."""
+
+    knee_bend: float = 0.9  # knee pitch of both legs (a crouch leaves reach to step) [rad]
+    arm_shoulder_roll: float = 1.3  # |shx| of both arms, arms down beside the torso [rad]
+    arm_elbow_roll: float = 0.4  # |elx| of both elbows [rad]
+
+    RANGES: ClassVar[dict] = {
+        "knee_bend": Range(0.0, 2.3, "rad", high_open=True),  # 2.3: past the knee's stop
+        "arm_shoulder_roll": Range(-1.6, 1.6, "rad"),
+        "arm_elbow_roll": Range(-2.4, 2.4, "rad"),
+    }
+
+    def validate(self, section: str = "stand") -> "StandConfig":
+        """Raise ScenarioError on a value that cannot be used; return self."""
+        check_ranges(section, self)
+        return self
+
+
+@dataclass
+class Scenario:
+    """Everything a simulation of Atlas needs."""
+
+    random_seed: int = 0  # seed of every random choice in a run [-]
+    model_url: str = ATLAS_URL  # URDF of Atlas (package:// URL or file path); same joint names
+    plant_config: MultibodyPlantConfig = field(
+        default_factory=lambda: MultibodyPlantConfig(
+            time_step=1e-3,  # plant discrete step [s]
+            discrete_contact_approximation="sap",
+            contact_model="point",
+            penetration_allowance=1e-3,  # [m]
+        )
+    )
+    # How the Simulator runs (Drake's ``ApplySimulatorConfig``): the plant is discrete,
+    # so the integrator only matters for continuous states (there are none); publish at
+    # every step is off (the loggers and the recording publish at their own periods).
+    simulator_config: SimulatorConfig = field(default_factory=SimulatorConfig)
+    ground_static_friction: float = 1.0  # Coulomb static friction, sole on ground [-]
+    ground_dynamic_friction: float = 1.0  # Coulomb dynamic friction [-]
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    stand: StandConfig = field(default_factory=StandConfig)
+    load_transfer: LoadTransferConfig = field(default_factory=LoadTransferConfig)
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
+    gait: GaitConfig = field(default_factory=GaitConfig)
+    stand_duration: float = 10.0  # length of a standing simulation [s]
+    publish_period: float = 0.01  # logging period of the traces [s]
+    # Meshcat (Drake's ``ApplyVisualizationConfig``): the illustration geometry recorded
+    # at 32 Hz; collision shapes and contact forces off (a clean replay).
+    visualization: VisualizationConfig = field(
+        default_factory=lambda: VisualizationConfig(
+            publish_period=1.0 / 32.0,  # Meshcat recording period [s]
+            publish_proximity=False,
+            publish_contacts=False,
+            enable_alpha_sliders=False,
+        )
+    )
+
+    RANGES: ClassVar[dict] = {
+        "random_seed": Range(0, 2**32 - 1),  # numpy's SeedSequence takes non-negative seeds
+        "ground_static_friction": positive(10.0),
+        "ground_dynamic_friction": positive(10.0),
+        "stand_duration": positive(3600.0, "s"),
+        "publish_period": Range(1e-3, 10.0, "s"),
+    }
+
+    def validate(self) -> "Scenario":
+        """Raise ScenarioError on a value that cannot be used; return self."""
+        check_ranges("", self)
+        # 0.1 ms to 2 ms: the controller is tuned for 1 kHz, and at 2 ms it falls.
+        check_value("plant_config.time_step", self.plant_config.time_step, Range(1e-4, 2e-3, "s"))
+        check_value(
+            "plant_config.penetration_allowance",
+            self.plant_config.penetration_allowance,
+            positive(0.1, "m"),
+        )
+        check(
+            self.ground_static_friction >= self.ground_dynamic_friction,
+            "ground frictions must satisfy static >= dynamic > 0",
+        )
+        check_value(
+            "visualization.publish_period",
+            self.visualization.publish_period,
+            Range(1e-3, 10.0, "s"),
+        )
+        check_model_url(self.model_url)
+        self.controller.validate()
+        self.stand.validate()
+        self.load_transfer.validate()
+        self.safety.validate()
+        self.gait.validate()
+        step = self.plant_config.time_step
+        check(
+            self.gait.planner_period >= step - 1e-12,
+            f"gait.planner_period ({self.gait.planner_period:g} s) must be at least "
+            f"plant_config.time_step ({step:g} s)",
+        )
+        check(
+            abs(2.0 * self.safety.update_period - self.gait.planner_period) <= 1e-12,
+            f"safety.update_period ({self.safety.update_period:g} s) must be half of "
+            f"gait.planner_period ({self.gait.planner_period:g} s): the planner reads the "
+            "verdict on its proposal at its next tick",
+        )
+        return self
+
+
+def check_model_url(url: str) -> None:
+    """ScenarioError unless the model URL names a file that exists (before any build).
+
+    ``package://atlas_drake_models/...`` is the project's model; ``file://`` URLs and
+    plain paths must exist. Other packages (``package://drake_models/...``) are left to
+    the parser, which reports its own error.
+    """
+    prefix = "package://atlas_drake_models/"
+    if url.startswith(prefix):
+        path = Path(ATLAS_PACKAGE_DIR) / url[len(prefix) :]
+    elif url.startswith("package://"):
+        return
+    else:
+        path = Path(url[len("file://") :] if url.startswith("file://") else url)
+    check(path.is_file(), f"model_url: no such file: {url}")
+
+
+def load_scenario(
+    filename: str | Path | None = None, *, data: str | None = None, defaults: Scenario | None = None
+) -> Scenario:
+    """Reads a Scenario: the defaults, then a YAML file, then a YAML string (each
+    overriding only the fields it names), validated.
+
+    Raises ScenarioError (one line) for a missing file, a YAML syntax error, an
+    unknown field or a bad value.
+    """
+    result = copy.deepcopy(defaults) if defaults is not None else Scenario()
+    try:
+        if filename is not None:
+            path = Path(filename)
+            if not path.is_file():
+                raise ScenarioError(f"scenario file not found: {path}")
+            result = yaml_load_typed(schema=Scenario, filename=str(path), defaults=result)
+        if data is not None:
+            result = yaml_load_typed(schema=Scenario, data=data, defaults=result)
+    except ScenarioError:
+        raise
+    except Exception as e:  # pydrake raises RuntimeError / yaml errors with long texts
+        first = " ".join(str(e).split())
+        raise ScenarioError(f"bad scenario: {first}") from None
+    return result.validate()
+
+
+def dump_scenario(scenario: Scenario) -> str:
+    """The scenario as YAML text (every field)."""
+    return yaml_dump_typed(scenario)
