@@ -49,6 +49,8 @@ def positive(high: float, unit: str = "") -> Range:
 
 
 def _num(v: float) -> str:
+    if float(v).is_integer() and abs(v) < 1e15:
+        return str(int(v))
     return f"{v:g}"
 
 

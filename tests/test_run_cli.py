@@ -42,6 +42,22 @@ def test_bad_scenario_value(tmp_path):
     assert r.returncode == 2 and "gait.action_map" in r.stderr and "Traceback" not in r.stderr
 
 
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        ("random_seed: -5", "random_seed"),
+        ("model_url: /nonexistent.urdf", "model_url"),
+        ("gait: {planner_period: 1e-9}", "gait.planner_period"),
+        ("controller: {gains: {legs: {kp: .inf, kd: 1}}}", "controller.gains.legs.kp"),
+    ],
+)
+def test_bad_scenario_text_is_one_line_exit_2(text, fragment, tmp_path):
+    result = _run("--scenario-text", text, "--out", str(tmp_path / "r"))
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and fragment in lines[0], result.stderr
+
+
 def test_help():
     r = _run("--help")
     assert r.returncode == 0 and "--action-map" in r.stdout and "Exit status" in r.stdout
