@@ -19,7 +19,7 @@ from atlas_drake.control.wrench import DIAGNOSTIC_NAMES
 from atlas_drake.kinematics.motion import Sinusoid
 from atlas_drake.planning.motion_targets import MotionTargets
 from atlas_drake.planning.scripted_step import ScriptedStep, StepPhase
-from atlas_drake.robot.contact import SIDES, SupportMode
+from atlas_drake.robot.contact import SIDES, SupportMode, other_side
 from atlas_drake.sim.scenario import Scenario, ScenarioError, load_scenario
 from atlas_drake.sim.station import Station, build_station, make_simulator
 
@@ -164,7 +164,7 @@ def run_load_transfer(scenario: Scenario) -> dict:
     t, diag = station.log("diagnostics", context)
     _, status = station.log("step_status", context)
     _, x = station.log("state", context)
-    swing = "left" if cfg.stance_foot == "right" else "right"
+    swing = other_side(cfg.stance_foot)
     col = {n: i for i, n in enumerate(DIAGNOSTIC_NAMES)}
     per_foot = {}
     for side in SIDES:

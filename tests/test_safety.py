@@ -13,7 +13,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from atlas_drake.robot import model as robot
 from atlas_drake.robot.contact import SupportMode
 from atlas_drake.safety.config import SafetyConfig
-from atlas_drake.safety.falls import fall_monitor, non_sole_geometry_ids
+from atlas_drake.safety.falls import non_sole_geometry_ids
 from atlas_drake.safety.polygon import (
     contains,
     convex_hull,
@@ -29,7 +29,7 @@ from atlas_drake.safety.polygon import (
     support_polygon,
 )
 from atlas_drake.safety.status import SAFETY_STATUS_NAMES, FallReason
-from atlas_drake.safety.system import SupportPolygonSafety
+from atlas_drake.safety.system import SupportPolygonSafety, fall_monitor
 from atlas_drake.sim.scenario import Scenario
 
 SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])

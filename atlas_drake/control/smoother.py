@@ -13,6 +13,9 @@ whose closed-form solution for an input u held between updates is evaluated at t
 context time, so the outputs are exact and smooth between the discrete updates. A
 step of the input by d gives a peak acceleration of w^2 d; a ramp of speed V is
 followed with a lag of 2 V / w and no acceleration.
+
+(Not a Drake discrete filter or ``FirstOrderLowPassFilter``: the closed form is exact
+at any time between the updates, so the controller's 1 kHz reads are smooth.)
 """
 
 import numpy as np

@@ -13,6 +13,7 @@ at the centre of the sole's contact rectangle. Spatial vectors are Drake's
 """
 
 import numpy as np
+from pydrake.common.containers import namedview
 from scipy.linalg.blas import dgemm, dgemv
 from scipy.linalg.lapack import dposv
 from scipy.optimize import nnls
@@ -58,6 +59,8 @@ GLOBAL_DIAGNOSTICS = (
 DIAGNOSTIC_NAMES = tuple(
     [f"{side}_{n}" for side in SIDES for n in FOOT_DIAGNOSTICS] + list(GLOBAL_DIAGNOSTICS)
 )
+#: The ``diagnostics`` vector by name: ``ControllerDiagnostics(vector).feasible``.
+ControllerDiagnostics = namedview("ControllerDiagnostics", DIAGNOSTIC_NAMES)
 _NF = len(FOOT_DIAGNOSTICS)
 
 

@@ -11,6 +11,10 @@ the result is the posture closest to the start that meets the tasks.
 The one-step version, ``com_step``, is the constrained CoM Jacobian used by the
 ``com_jacobian`` action map: the joint increment that moves the CoM by a given
 ground displacement with the stance soles fixed and the pelvis orientation kept.
+
+Why not Drake's ``InverseKinematics``: the planner solves a posture every tick from a
+start a hair away from the answer; a few warm-started Gauss-Newton steps on Drake's
+Jacobians do that without building and solving a nonlinear program each time.
 """
 
 from dataclasses import dataclass
@@ -22,7 +26,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from atlas_drake.kinematics.motion import JointPath, swing_path
-from atlas_drake.robot.contact import SIDES
+from atlas_drake.robot.contact import SIDES, other_side
 from atlas_drake.robot.model import AtlasModel, com_position
 from atlas_drake.validation import Range, check_ranges, positive
 
@@ -284,7 +288,7 @@ def swing_joint_path(
     foot and ask for centre-of-pressure shifts the sole cannot give. ``p_W_land`` is
     the landing point (x, y) of the swing sole centre.
     """
-    swing = "left" if stance == "right" else "right"
+    swing = other_side(stance)
     plant, ctx = solver._plant, solver._context
     q = place_on_sole(solver, q_body, stance, X_WS_stance)
     plant.SetPositions(ctx, q)

@@ -17,6 +17,7 @@ import copy
 from dataclasses import is_dataclass
 
 import numpy as np
+from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.systems.framework import EventStatus, LeafSystem
@@ -32,6 +33,9 @@ from atlas_drake.robot.model import AtlasModel, foot_normal_forces
 from atlas_drake.safety.config import SafetyConfig
 from atlas_drake.safety.status import SAFETY_STATUS_NAMES
 from atlas_drake.safety.system import SafetyStatus
+
+#: The ``planner_status`` vector by name: ``PlannerStatus(vector).steps_completed``.
+PlannerStatus = namedview("PlannerStatus", PLANNER_STATUS_NAMES)
 
 
 class Learners:

@@ -1,13 +1,12 @@
-"""Falls: which contacts count as one, the fall test, and a Simulator monitor that ends
-the run on a fall."""
+"""Falls: which contacts count as one, and the fall test (``system.fall_monitor`` ends a
+simulation on a fall)."""
 
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import EventStatus
 
 from atlas_drake.robot.contact import SIDES
 from atlas_drake.robot.model import AtlasModel
 from atlas_drake.safety.config import SafetyConfig
-from atlas_drake.safety.status import SAFETY_STATUS_NAMES, FallReason
+from atlas_drake.safety.status import FallReason
 
 #: Prefixes (of the part of a geometry name after the last "::") of the sole contact
 #: points: the only robot geometries allowed to touch the ground.
@@ -75,29 +74,3 @@ def fall_message(reason: int, config: SafetyConfig) -> str:
         ),
         FallReason.BODY_CONTACT: "a body part other than a sole touches the ground",
     }.get(int(reason), "unknown")
-
-
-def fall_monitor(diagram, safety):
-    """A Simulator monitor: ``simulator.set_monitor(fall_monitor(diagram, safety))``.
-
-    ``safety`` is the diagram's ``SupportPolygonSafety``. Returns a callable
-    ``(root_context) -> EventStatus`` that reports
-    ``EventStatus.ReachedTermination(diagram, "fell: <reason>")`` once the safety
-    system's status says fallen, and ``EventStatus.DidNothing()`` otherwise.
-    ``Simulator.AdvanceTo`` then returns early (status ``kReachedTerminationCondition``)
-    and the loggers keep the traces up to that instant.
-    """
-    fallen = SAFETY_STATUS_NAMES.index("fallen")
-    reason = SAFETY_STATUS_NAMES.index("fall_reason")
-    index = safety.status_index
-
-    def monitor(root_context):
-        context = safety.GetMyContextFromRoot(root_context)
-        status = context.get_discrete_state(index).get_value()
-        if status[fallen] > 0.5:
-            return EventStatus.ReachedTermination(
-                diagram, f"fell: {fall_message(int(status[reason]), safety.config)}"
-            )
-        return EventStatus.DidNothing()
-
-    return monitor

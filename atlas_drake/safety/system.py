@@ -3,8 +3,7 @@
 Before a command is sent, forward kinematics of the *desired* joint angles predicts the
 future CoM; a command whose predicted CoM would enter the penalty band is refused (the
 thesis' safety layer). The geometry is ``safety.polygon``, the fall tests
-``safety.falls``; :func:`safety.falls.fall_monitor` turns a fall into a clean end of
-the simulation.
+``safety.falls``; :func:`fall_monitor` turns a fall into a clean end of the simulation.
 
 Notation (Drake's monogram): W world, P pelvis frame, S a sole frame (origin So at the
 centre of the sole's contact rectangle); ``X_WS`` the pose of S in W, ``p_WCm`` the
@@ -272,3 +271,27 @@ def _anchor_weights(X_WS: dict, com: np.ndarray) -> dict:
         return {s: 1.0 for s in X_WS}
     t = left_load_share(X_WS["left"].translation(), X_WS["right"].translation(), com)
     return {"left": t, "right": 1.0 - t}
+
+
+def fall_monitor(diagram, safety):
+    """A Simulator monitor: ``simulator.set_monitor(fall_monitor(diagram, safety))``.
+
+    ``safety`` is the diagram's ``SupportPolygonSafety``. Returns a callable
+    ``(root_context) -> EventStatus`` that reports
+    ``EventStatus.ReachedTermination(diagram, "fell: <reason>")`` once the safety
+    system's status says fallen, and ``EventStatus.DidNothing()`` otherwise.
+    ``Simulator.AdvanceTo`` then returns early (status ``kReachedTerminationCondition``)
+    and the loggers keep the traces up to that instant.
+    """
+    index = safety.status_index
+
+    def monitor(root_context):
+        context = safety.GetMyContextFromRoot(root_context)
+        status = SafetyStatus(context.get_discrete_state(index).get_value())
+        if status.fallen > 0.5:
+            return EventStatus.ReachedTermination(
+                diagram, f"fell: {fall_message(int(status.fall_reason), safety.config)}"
+            )
+        return EventStatus.DidNothing()
+
+    return monitor

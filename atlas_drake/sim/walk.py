@@ -26,8 +26,8 @@ from atlas_drake.control.wrench import DIAGNOSTIC_NAMES
 from atlas_drake.planning.agents import WeightsFileError, load_agents, make_agents, save_agents
 from atlas_drake.planning.plan import AGENT_NAMES, PLANNER_STATUS_NAMES, GaitPhase
 from atlas_drake.robot.contact import SOLE
-from atlas_drake.safety.falls import fall_monitor
 from atlas_drake.safety.status import SAFETY_STATUS_NAMES
+from atlas_drake.safety.system import fall_monitor
 from atlas_drake.sim.scenario import Scenario, dump_scenario
 from atlas_drake.sim.station import Station, build_station, make_simulator
 from atlas_drake.sim.walk_diagram import walk_targets
