@@ -208,11 +208,14 @@ def main(argv=None) -> int:
     parser = OneLineParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--scenario", help="scenario YAML overriding the defaults")
     parser.add_argument("--scenario-text", help="YAML text applied after --scenario")
+    parser.add_argument(
+        "--set", action="append", default=[], metavar="NAME=VALUE", help="one scenario value"
+    )
     parser.add_argument("--only", default="stand,tracking,step", help="comma-separated exams")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args(argv)
     try:
-        scenario = load_scenario(args.scenario, data=args.scenario_text)
+        scenario = load_scenario(args.scenario, data=args.scenario_text, assignments=args.set)
     except ScenarioError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -39,6 +39,13 @@ def parse_args(argv=None) -> argparse.Namespace:
         "--scenario-text",
         help="YAML text applied after --scenario, e.g. '{gait: {step_length: 0.1}}'",
     )
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="one scenario value, e.g. --set gait.step_length=0.15 (repeatable; applied last)",
+    )
     parser.add_argument("--steps", type=int, help="number of steps to walk (default 6)")
     parser.add_argument("--seed", type=int, help="random seed (default: the scenario's, 0)")
     parser.add_argument("--out", help="run folder (default: a new timestamped folder in runs/)")
@@ -54,7 +61,7 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 def make_scenario(args):
     """The scenario with the command line's overrides; raises ScenarioError."""
-    scenario = load_scenario(args.scenario, data=args.scenario_text)
+    scenario = load_scenario(args.scenario, data=args.scenario_text, assignments=args.set)
     if args.steps is not None:
         scenario.gait.steps = args.steps
     if args.seed is not None:

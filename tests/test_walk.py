@@ -63,3 +63,56 @@ def test_run_folder_contents(two_steps):
     # The agents after the walk load back.
     agents = load_agents(folder / "weights.json", np.random.SeedSequence(0))
     assert set(agents) == {"double", "single_left", "single_right"}
+
+
+def _interrupted_walk(tmp_path, monkeypatch, target, attribute, calls: int):
+    """A walk whose ``target.attribute`` raises KeyboardInterrupt at its ``calls``-th call."""
+    original = getattr(target, attribute)
+    count = {"n": 0}
+
+    def interrupting(self, *args):
+        count["n"] += 1
+        if count["n"] == calls:
+            raise KeyboardInterrupt
+        return original(self, *args)
+
+    monkeypatch.setattr(target, attribute, interrupting)
+    scenario = Scenario()
+    scenario.gait.steps = 1
+    scenario.gait.pretrain = False
+    folder = tmp_path / f"{attribute}_{calls}"
+    result = walk(scenario, folder, replay=False, plots=True, progress=False)
+    monkeypatch.setattr(target, attribute, original)
+    return result, folder
+
+
+@pytest.mark.parametrize(
+    "attribute, calls",
+    # Outputs the loggers read while they publish (an interrupt then lands between two
+    # loggers' samples), and the Simulator's monitor, at instants drawn once with seed 0.
+    [("_calc_status", int(c)) for c in np.random.default_rng(0).integers(2, 400, 2)]
+    + [("_solve", int(c)) for c in np.random.default_rng(1).integers(2, 3000, 4)]
+    + [("_calc_now", int(c)) for c in np.random.default_rng(2).integers(2, 3000, 2)]
+    + [("monitor", 233)],
+)
+def test_an_interrupt_at_any_instant_still_writes_the_run_folder(
+    tmp_path, monkeypatch, attribute, calls
+):
+    from atlas_drake.control.computed_torque import ComputedTorqueController
+    from atlas_drake.control.smoother import TargetSmoother
+    from atlas_drake.planning.planner import GaitPlanner
+    from atlas_drake.sim import walk as walk_module
+
+    if attribute == "monitor":
+        target, attribute = walk_module._Monitor, "__call__"
+    else:
+        target = {"_solve": ComputedTorqueController, "_calc_now": TargetSmoother}.get(
+            attribute, GaitPlanner
+        )
+    result, folder = _interrupted_walk(tmp_path, monkeypatch, target, attribute, calls)
+    assert result.exit_status == 130
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["interrupted"] and summary["end_reason"] == "interrupted"
+    trace = Trace.load(folder / "traces.npz")
+    assert len(trace.signals["state"].times) >= 1
+    assert (folder / "weights.json").is_file() and (folder / "plots").is_dir()

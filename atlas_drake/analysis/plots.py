@@ -48,7 +48,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch, Polygon
 
-from atlas_drake.analysis.traces import Trace
+from atlas_drake.analysis.traces import Trace, feet_midpoint_distance
 from atlas_drake.planning.plan import AGENT_NAMES, GaitPhase
 from atlas_drake.robot.contact import (
     SIDE_PREFIX,
@@ -359,11 +359,7 @@ def plot_footprints(trace: Trace) -> Figure:
     ax.plot(*com[0], "o", color="tab:green", ms=6, label="start")
     ax.plot(*com[-1], "s", color="tab:red", ms=6, label="end")
 
-    mid = [
-        0.5 * (np.asarray(p["left"][:2]) + np.asarray(p["right"][:2]))
-        for p in (samples[0], samples[-1])
-    ]
-    distance = float(mid[1][0] - mid[0][0])
+    distance = feet_midpoint_distance(samples)
     steps_n = _step_count(trace)
     _top_view(
         ax, f"Footprints and CoM path: {steps_n} steps, {distance:.3f} m forward (feet midpoint)"

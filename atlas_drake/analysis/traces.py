@@ -47,6 +47,19 @@ class Trace:
         except ValueError:
             raise KeyError(f"signal {signal!r} has no column {name!r}") from None
 
+    def aligned(self, *names: str) -> tuple[np.ndarray, list]:
+        """(times, [data of each signal at those times]): the samples the named signals
+        share. Signals logged at one period differ at most in their last sample (a run
+        interrupted while the loggers publish), which this drops."""
+        times = self.signals[names[0]].times
+        for name in names[1:]:
+            times = np.intersect1d(times, self.signals[name].times)
+        rows = []
+        for name in names:
+            s = self.signals[name]
+            rows.append(s.data[np.searchsorted(s.times, times)])
+        return times, rows
+
     def save(self, path: str | Path) -> None:
         arrays = {
             "format_version": np.array(FORMAT_VERSION),
@@ -86,3 +99,14 @@ class Trace:
 def state_names(plant) -> list[str]:
     """Names of the plant's state entries (positions, then velocities)."""
     return list(plant.GetStateNames(add_model_instance_prefix=False))
+
+
+def feet_midpoint_distance(phase_log) -> float:
+    """Forward travel [m] of the feet midpoint (the midpoint of the two sole centres),
+    from the first to the last record of ``[{"left": [x, y, yaw], "right": ...}]`` (the
+    planner's phase changes): the walk's distance, in the summary and on the footprints
+    figure alike."""
+    if not phase_log:
+        return 0.0
+    first, last = phase_log[0], phase_log[-1]
+    return 0.5 * (last["left"][0] + last["right"][0] - first["left"][0] - first["right"][0])

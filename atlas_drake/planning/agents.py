@@ -5,7 +5,10 @@ The weights file (``weights.json`` of a run) holds all three agents::
     {"format": "atlas_drake.agents", "format_version": 1,
      "agents": {"double": {...}, "single_left": {...}, "single_right": {...}}}
 
-each entry being ``ApproximateQAgent.to_dict()``.
+each entry being ``ApproximateQAgent.to_dict()``. A file of one agent (what
+``python -m atlas_drake.train`` writes, ``ApproximateQAgent.save``) is accepted too: the
+three agents share one state space and are pre-trained alike, so all three start from
+that agent.
 """
 
 import json
@@ -14,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from atlas_drake.learning import AgentFileError, ApproximateQAgent, pretrain_curriculum
+from atlas_drake.learning.agent import FILE_FORMAT as AGENT_FILE_FORMAT
 from atlas_drake.planning.plan import AGENT_NAMES
 
 WEIGHTS_FORMAT = "atlas_drake.agents"
@@ -46,8 +50,17 @@ def load_agents(path, seed_sequence: np.random.SeedSequence) -> dict:
         data = json.loads(Path(path).read_text())
     except (OSError, json.JSONDecodeError) as e:
         raise WeightsFileError(f"cannot read weights file {path}: {e}") from None
+    if isinstance(data, dict) and data.get("format") == AGENT_FILE_FORMAT:
+        data = {  # one agent (from train): it starts all three
+            "format": WEIGHTS_FORMAT,
+            "format_version": WEIGHTS_FORMAT_VERSION,
+            "agents": {name: data for name in AGENT_NAMES},
+        }
     if not isinstance(data, dict) or data.get("format") != WEIGHTS_FORMAT:
-        raise WeightsFileError(f"{path} is not an atlas_drake weights file")
+        raise WeightsFileError(
+            f"{path} is neither a run's weights.json (format {WEIGHTS_FORMAT!r}) nor one "
+            f"agent's file from train (format {AGENT_FILE_FORMAT!r})"
+        )
     if data.get("format_version") != WEIGHTS_FORMAT_VERSION:
         raise WeightsFileError(f"{path}: weights format version {data.get('format_version')!r}")
     agents = {}

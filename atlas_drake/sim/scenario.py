@@ -15,10 +15,12 @@ The caller's scenario is never modified by the code that uses it.
 """
 
 import copy
-from dataclasses import dataclass, field
+import difflib
+from dataclasses import dataclass, field, fields, is_dataclass
 from pathlib import Path
-from typing import ClassVar
+from typing import ClassVar, get_args, get_origin, get_type_hints
 
+import yaml
 from atlas_drake_models import ATLAS_PACKAGE_DIR, ATLAS_URL
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
@@ -157,29 +159,104 @@ def check_model_url(url: str) -> None:
 
 
 def load_scenario(
-    filename: str | Path | None = None, *, data: str | None = None, defaults: Scenario | None = None
+    filename: str | Path | None = None,
+    *,
+    data: str | None = None,
+    defaults: Scenario | None = None,
+    assignments: list[str] | None = None,
 ) -> Scenario:
-    """Reads a Scenario: the defaults, then a YAML file, then a YAML string (each
-    overriding only the fields it names), validated.
+    """Reads a Scenario: the defaults, then a YAML file, then a YAML string, then
+    ``assignments`` (``"gait.step_length=0.15"``; each overriding only the fields it
+    names), validated.
 
     Raises ScenarioError (one line) for a missing file, a YAML syntax error, an
-    unknown field or a bad value.
+    unknown field (naming its section and the nearest valid field) or a bad value.
     """
     result = copy.deepcopy(defaults) if defaults is not None else Scenario()
-    try:
-        if filename is not None:
-            path = Path(filename)
-            if not path.is_file():
-                raise ScenarioError(f"scenario file not found: {path}")
-            result = yaml_load_typed(schema=Scenario, filename=str(path), defaults=result)
-        if data is not None:
-            result = yaml_load_typed(schema=Scenario, data=data, defaults=result)
-    except ScenarioError:
-        raise
-    except Exception as e:  # pydrake raises RuntimeError / yaml errors with long texts
-        first = " ".join(str(e).split())
-        raise ScenarioError(f"bad scenario: {first}") from None
+    texts = []
+    if filename is not None:
+        path = Path(filename)
+        if not path.is_file():
+            raise ScenarioError(f"scenario file not found: {path}")
+        texts.append(path.read_text())
+    if data is not None:
+        texts.append(data)
+    texts.extend(assignment_yaml(a) for a in assignments or ())
+    for text in texts:
+        try:
+            tree = yaml.safe_load(text)
+        except yaml.YAMLError as e:
+            raise ScenarioError(f"bad scenario: {' '.join(str(e).split())}") from None
+        if isinstance(tree, dict):
+            check_field_names(tree)
+        try:
+            result = yaml_load_typed(schema=Scenario, data=text, defaults=result)
+        except Exception as e:  # pydrake raises RuntimeError / yaml errors with long texts
+            first = " ".join(str(e).split())
+            raise ScenarioError(f"bad scenario: {first}") from None
     return result.validate()
+
+
+def assignment_yaml(assignment: str) -> str:
+    """``"gait.step_length=0.15"`` as YAML text (``{gait: {step_length: 0.15}}``); the
+    value is YAML too (a number, a word, ``[1, 2]``), typed later by the schema."""
+    name, sep, value = assignment.partition("=")
+    check(bool(sep) and bool(name.strip()), f"--set needs NAME=VALUE, got {assignment!r}")
+    try:
+        parsed = yaml.safe_load(value) if value.strip() else ""
+    except yaml.YAMLError:
+        raise ScenarioError(f"--set {name}: cannot read the value {value!r}") from None
+    tree = parsed
+    for part in reversed(name.strip().split(".")):
+        tree = {part: tree}
+    return yaml.safe_dump(tree, default_flow_style=True)
+
+
+def _field_types(schema) -> dict:
+    """field name -> type of a config class (our dataclasses or pydrake's)."""
+    if is_dataclass(schema):
+        hints = get_type_hints(schema)
+        return {f.name: hints.get(f.name) for f in fields(schema)}
+    return {f.name: f.type for f in getattr(schema, "__fields__", ())}
+
+
+def _all_paths(schema, prefix: str = "") -> list:
+    out = []
+    for name, kind in _field_types(schema).items():
+        path = f"{prefix}{name}"
+        out.append(path)
+        if isinstance(kind, type) and (is_dataclass(kind) or hasattr(kind, "__fields__")):
+            out.extend(_all_paths(kind, path + "."))
+    return out
+
+
+def check_field_names(tree: dict, schema=Scenario, section: str = "") -> None:
+    """ScenarioError for the first unknown field of a YAML tree, with a suggestion:
+    the nearest field of its section, or a field of that name elsewhere."""
+    known = _field_types(schema)
+    for key, value in tree.items():
+        where = f"{section}.{key}" if section else str(key)
+        if key not in known:
+            close = difflib.get_close_matches(str(key), list(known), n=1, cutoff=0.75)
+            if close:
+                hint = f"{section}.{close[0]}" if section else close[0]
+            else:
+                paths = _all_paths(Scenario)
+                leaves = {p.rsplit(".", 1)[-1]: p for p in reversed(paths)}
+                near = difflib.get_close_matches(str(key), list(leaves), n=1, cutoff=0.75)
+                hint = leaves[near[0]] if near else None
+            section_name = f"section {section!r}" if section else "the scenario's top level"
+            message = f"unknown field {where!r} in {section_name}"
+            raise ScenarioError(message + (f": did you mean {hint}?" if hint else ""))
+        kind = known[key]
+        if isinstance(value, dict) and isinstance(kind, type):
+            if is_dataclass(kind) or hasattr(kind, "__fields__"):
+                check_field_names(value, kind, where)
+        elif isinstance(value, dict) and get_origin(kind) is dict:
+            item = get_args(kind)[1]
+            for name, entry in value.items():
+                if isinstance(entry, dict) and is_dataclass(item):
+                    check_field_names(entry, item, f"{where}.{name}")
 
 
 def dump_scenario(scenario: Scenario) -> str:

@@ -11,6 +11,7 @@ up to then is still written.
 """
 
 import json
+import logging
 import math
 import sys
 import time
@@ -18,10 +19,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from pydrake.geometry import Meshcat
 from pydrake.systems.framework import EventStatus
 
 from atlas_drake.analysis.plots import save_all
-from atlas_drake.analysis.traces import Signal, Trace, state_names
+from atlas_drake.analysis.traces import Signal, Trace, feet_midpoint_distance, state_names
 from atlas_drake.control.wrench import DIAGNOSTIC_NAMES
 from atlas_drake.planning.agents import WeightsFileError, load_agents, make_agents, save_agents
 from atlas_drake.planning.plan import AGENT_NAMES, PLANNER_STATUS_NAMES, GaitPhase
@@ -85,7 +87,7 @@ def walk(
         }
     pretrain_wall = time.perf_counter() - start
 
-    viz = _make_meshcat(meshcat or replay)
+    viz = _make_meshcat(meshcat or replay, live=bool(meshcat))
     station = build_station(
         scenario, walk_targets(agents, np.random.default_rng(planner_seed)), meshcat=viz
     )
@@ -112,19 +114,24 @@ def walk(
 
     plan = planner.plan(planner.GetMyContextFromRoot(context))
     trace = _trace(station, context, plan, scenario, pretrain)
-    summary = summarize(trace, scenario, wall, pretrain_wall, station, plan, context)
-    summary["interrupted"] = interrupted
-    summary["fell"] = summary["fell"] or monitor.reason.startswith("fell")
-    summary["end_reason"] = (
-        "interrupted" if interrupted else error or monitor.reason or "reached the time budget"
-    )
     files = {
         "summary": folder / "summary.json",
         "traces": folder / "traces.npz",
         "weights": folder / "weights.json",
     }
+    # What was logged is written first: whatever fails after, the run is not lost.
     trace.save(files["traces"])
     save_agents(planner.agents(planner.GetMyContextFromRoot(context)), files["weights"])
+    end_reason = (
+        "interrupted" if interrupted else error or monitor.reason or "reached the time budget"
+    )
+    try:
+        summary = summarize(trace, scenario, wall, pretrain_wall, station, plan, context)
+    except Exception as e:  # a defect of ours: say so in the summary, keep the files
+        summary = _partial_summary(scenario, plan, wall, f"{type(e).__name__}: {e}")
+    summary["interrupted"] = interrupted
+    summary["fell"] = summary["fell"] or monitor.reason.startswith("fell")
+    summary["end_reason"] = end_reason
     if plots:
         files["plots"] = folder / "plots"
         save_all(trace, files["plots"])
@@ -145,16 +152,21 @@ def walk(
     return WalkResult(summary, trace, status, station, files)
 
 
-def _make_meshcat(wanted: bool):
+def _make_meshcat(wanted: bool, live: bool):
+    """A Meshcat for the live view (``live``) or the recording of the replay."""
     if not wanted:
         return None
-    from pydrake.geometry import Meshcat
-
+    drake_log = logging.getLogger("drake")
+    level = drake_log.level
+    if not live:  # a recording only: its "listening at http://..." line would mislead
+        drake_log.setLevel(logging.WARNING)
     try:
         return Meshcat()
     except Exception as e:  # no free port, for instance: the walk goes on without it
         print(f"warning: Meshcat unavailable ({e}); no replay", file=sys.stderr)
         return None
+    finally:
+        drake_log.setLevel(level)
 
 
 class _Monitor:
@@ -168,6 +180,7 @@ class _Monitor:
         self._fall = fall_monitor(station.diagram, safety)
         self._stand_since = None
         self._last_draw = 0.0
+        self._started = None  # wall clock at the first draw
         self._last_line = None
         self.reason = ""
 
@@ -191,18 +204,28 @@ class _Monitor:
         return EventStatus.DidNothing()
 
     def _draw(self, t, plan):
-        self._last_draw = time.perf_counter()
-        frac = min(plan.steps_completed / max(self._steps, 1), 1.0)
+        now = time.perf_counter()
+        self._last_draw = now
+        if self._started is None:
+            self._started = now
+        elapsed = now - self._started
+        rtf = t / elapsed if elapsed > 0 else 0.0
+        done = plan.steps_completed
+        frac = min(done / max(self._steps, 1), 1.0)
         bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
+        if done > 0 and rtf > 0:  # the steps so far set the pace
+            eta = f"{max(self._steps - done, 0) * t / done / rtf:4.0f} s"
+        else:
+            eta = "   ?"
         line = (
-            f"[{bar}] steps {plan.steps_completed}/{self._steps}  t = {t:6.2f} s  "
-            f"{plan.phase.name:<11}"
+            f"[{bar}] steps {done}/{self._steps}  t = {t:6.2f} s  {plan.phase.name:<11} "
+            f"wall {elapsed:5.0f} s  x{rtf:4.2f} real time  ETA {eta}"
         )
         if sys.stderr.isatty():
             print("\r" + line, end="", file=sys.stderr, flush=True)
-        elif (plan.steps_completed, int(t // 5)) != self._last_line:
+        elif (done, int(t // 5)) != self._last_line:
             # Not a terminal (a log, a notebook): a line per step and per 5 s simulated.
-            self._last_line = (plan.steps_completed, int(t // 5))
+            self._last_line = (done, int(t // 5))
             print(line, file=sys.stderr, flush=True)
 
     def finish(self):
@@ -251,17 +274,13 @@ def _trace(station, context, plan, scenario, pretrain) -> Trace:
 
 def summarize(trace, scenario, wall, pretrain_wall, station, plan, context) -> dict:
     """The figures of summary.json (all measured from the trace and the systems)."""
-    t_state = trace.signals["state"].times
-    x = trace.signals["state"].data
-    names = list(trace.signals["state"].names)
-    pelvis_x = x[:, names.index("pelvis_x")] if "pelvis_x" in names else x[:, 4]
-    pelvis_z = x[:, names.index("pelvis_z")] if "pelvis_z" in names else x[:, 6]
-    _, margin = trace.column("safety_status", "margin")
+    _, pelvis_z = trace.column("state", "pelvis_z")
+    t_margin, margin = trace.column("safety_status", "margin")
     _, vetoes = trace.column("planner_status", "vetoes")
     _, fallen = trace.column("safety_status", "fallen")
     qi = station.model.q_index
-    targets = trace.signals["targets"].data[:, : len(qi)]
-    errors = np.degrees(np.abs(targets - x[:, qi]))
+    _, (x, targets) = trace.aligned("state", "targets")
+    errors = np.degrees(np.abs(targets[:, : len(qi)] - x[:, qi]))
     steps = plan.steps_log
     lengths = [s["step_length_m"] for s in steps]
     durations = np.diff([scenario.gait.settle_duration] + [s["touchdown_time"] for s in steps])
@@ -280,7 +299,7 @@ def summarize(trace, scenario, wall, pretrain_wall, station, plan, context) -> d
         "steps_requested": scenario.gait.steps,
         "steps_completed": len(steps),
         "fell": bool(fallen.max() > 0.5 or pelvis_z.min() < scenario.safety.fall_pelvis_height),
-        "distance_m": float(pelvis_x[-1] - pelvis_x[0]),
+        "distance_m": feet_midpoint_distance(plan.phase_log),
         "step_lengths_m": lengths,
         "min_step_length_m": min(lengths) if lengths else None,
         "time_per_step_s": durations.tolist(),
@@ -288,7 +307,7 @@ def summarize(trace, scenario, wall, pretrain_wall, station, plan, context) -> d
         "wall_time_s": wall,
         "realtime_factor": sim_time / wall if wall > 0 else None,
         "pretrain_wall_s": pretrain_wall,
-        "min_support_margin_m": float(margin[t_state <= sim_time].min()),
+        "min_support_margin_m": float(margin[t_margin <= sim_time].min()),
         "vetoed_actions": int(vetoes[-1]),
         "penalized_actions": int(trace.column("planner_status", "penalties")[1][-1]),
         "max_joint_tracking_error_deg": float(errors.max()),
@@ -298,6 +317,19 @@ def summarize(trace, scenario, wall, pretrain_wall, station, plan, context) -> d
         "agents": episodes,
         "action_map": scenario.gait.action_map,
         "controller": scenario.controller.mode,
+        "seed": scenario.random_seed,
+        "scenario": scenario_dict(scenario),
+    }
+
+
+def _partial_summary(scenario, plan, wall, problem: str) -> dict:
+    """The summary's essentials when the full one could not be computed."""
+    return {
+        "steps_requested": scenario.gait.steps,
+        "steps_completed": len(plan.steps_log),
+        "fell": False,
+        "wall_time_s": wall,
+        "summary_error": problem,
         "seed": scenario.random_seed,
         "scenario": scenario_dict(scenario),
     }
