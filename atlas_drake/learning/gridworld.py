@@ -1,22 +1,32 @@
 """The scaled support-polygon environment and the curriculum (THESIS.md sections 6-7).
 
-**Environment.** The support polygon scaled to a square of side ``N`` displacement units:
-the CoM is a lattice point ``(x, y)`` with ``0 <= x, y <= N`` (x north, y west, as in
-:mod:`.compass`), moved by the actions' unit displacements. The **penalty band** is the
-polygon's edge: every point less than ``band_width`` (default 1) from it, i.e. with
-``min(x, N - x, y, N - y) < band_width``; by default just the boundary points. The rest is
-the **interior**, ``band_width <= x, y <= N - band_width``, where starts and goals lie
-(side 3: 2 x 2 points; side 10: 9 x 9). The goal region is the goal point itself.
+**Environment.** The support polygon scaled to a square of side ``N`` displacement units
+(x north, y west, as in :mod:`.compass`). The **penalty band** is the polygon's edge: the
+points nearer than ``band_width - 1/2`` to it (default ``band_width`` 1: the lattice's
+boundary rows). The **interior** lattice points, ``band_width <= x, y <= N - band_width``,
+are where starts and goals lie (side 3: 2 x 2 points; side 10: 9 x 9). The **goal region**
+is the disc of radius ``goal_tolerance`` (default 0.5 units: the robot's 0.01 m for its
+0.02 m action unit) around the goal point.
 
-One step with action ``a``:
+One step with action ``a``: with probability ``slip`` the move goes to a neighbouring
+compass direction instead (``a +- 1``, half each; the thesis' example MDP moves 80 % as
+asked and 10 % to each neighbour); with ``position_noise`` > 0 a Gaussian error of that
+standard deviation [units] is added to each axis of the move, so the CoM leaves the
+lattice (with 0 it stays on it). The CoM moves along the straight segment of the move:
 
-* into the band: reward -10, the agent is punished and the reverse action is executed
-  (the point goes back where it was: two displacements); the episode goes on and ``info``
-  says ``punished=True``, ``transition_state=PENALTY`` (the terminal state learners use);
-* onto the goal: reward +20, ``terminated=True``, observation ``GOAL``;
+* if the segment enters the band (before the goal region): reward -10, the agent is
+  punished and the reverse move is executed (the CoM goes back where it was: two
+  displacements); the episode goes on and ``info`` says ``punished=True``,
+  ``transition_state=PENALTY`` (the terminal state learners use);
+* if it enters the goal region: the CoM stops there (as the robot's action does), reward
+  +20, ``terminated=True``, observation ``GOAL``;
 * otherwise: reward -0.001;
 * ``truncated=True`` once ``max_steps`` steps were taken without reaching the goal
   (default ``2 (N + 1)^2``: 242 at side 10).
+
+The learner is told the *chosen* action (its features use its nominal displacement),
+never the executed one. Slips and noise are drawn from the environment's generator
+(``rng=`` or gymnasium's ``np_random``).
 
 Observation = state index (:mod:`.compass`): the compass direction of ``goal - CoM`` and of
 ``nearest band point - CoM``. The nearest band point lies straight across the nearest edge;
@@ -29,12 +39,16 @@ first tied edge in the order N, E, S, W.
 current side, in an order shuffled by the generator. After a sweep in which every episode
 reached the goal: if no weight moved by more than ``weight_change_tolerance`` (0.05, in
 reward units) over that sweep, pre-training has converged and ends; otherwise the side grows
-by 3, capped at the test side 10 (3, 6, 9, 10). A cap of ``max_sweeps`` sweeps ends it
-unconverged. "Direct" learning is the same agent, from zero weights, in the side-10 world.
+by 3, capped at ``final_side`` (3, 6, 9: worlds smaller than the side-10 test world, which
+is never a training world). A cap of ``max_sweeps`` sweeps ends it unconverged, with a
+:class:`PretrainingWarning`. "Direct" learning is the same agent, from zero weights, in
+the test world.
 """
 
 from __future__ import annotations
 
+import math
+import warnings
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -103,10 +117,25 @@ except ImportError:  # pragma: no cover - exercised only without gymnasium
             return self
 
 
-Position = tuple[int, int]
+Position = tuple[float, float]  # a lattice point (ints) or, with position noise, any point
 
 # Unit vectors toward each edge's band, in the tie-break order N, E, S, W.
-_EDGE_VECTORS: tuple[Position, ...] = ((1, 0), (0, -1), (-1, 0), (0, 1))
+_EDGE_VECTORS: tuple[tuple[int, int], ...] = ((1, 0), (0, -1), (-1, 0), (0, 1))
+
+MAX_GOAL_TOLERANCE = math.sqrt(0.5)
+"""Goal tolerances must be below this [units]: then a unit move between lattice points
+enters the goal region only by landing on the goal point."""
+
+
+def _tie_direction(mask: int) -> int:
+    """Compass index of the penalty for the set of equally near edges ``mask`` (bit i:
+    edge i of N, E, S, W): that of the sum of their unit vectors, else the first edge."""
+    tied = [v for i, v in enumerate(_EDGE_VECTORS) if mask >> i & 1]
+    sx, sy = sum(v[0] for v in tied), sum(v[1] for v in tied)
+    return direction_index((sx, sy) if (sx, sy) != (0, 0) else tied[0])
+
+
+_TIE_DIRECTION: tuple[int, ...] = (-1, *(_tie_direction(m) for m in range(1, 16)))
 
 
 def default_max_steps(side: int) -> int:
@@ -114,29 +143,69 @@ def default_max_steps(side: int) -> int:
     return 2 * (side + 1) ** 2
 
 
+def lattice_distances(goal: tuple[int, int], allowed) -> dict[tuple[int, int], int]:
+    """Fewest 8-connected unit moves from every lattice point reachable from ``goal``
+    through points for which ``allowed(point)`` is true (breadth-first search)."""
+    table = {tuple(goal): 0}
+    queue = deque([tuple(goal)])
+    while queue:
+        px, py = queue.popleft()
+        d = table[(px, py)] + 1
+        for dx, dy in ACTION_DISPLACEMENTS:
+            q = (px + dx, py + dy)
+            if q not in table and allowed(q):
+                table[q] = d
+                queue.append(q)
+    return table
+
+
 class SupportSquareEnv(_EnvBase):
-    """The scaled support polygon (module doc), with gymnasium's API."""
+    """The scaled support polygon (module doc), with gymnasium's API.
+
+    ``slip``: probability that a move goes to a neighbouring compass direction (half
+    each side); ``position_noise``: standard deviation [units] of the Gaussian error added to
+    each axis of every move; ``goal_tolerance``: radius of the goal region [units]; ``rng``:
+    the generator of those random draws (default: gymnasium's ``np_random``).
+    """
 
     metadata = {"render_modes": []}
 
-    def __init__(self, side: int = 10, *, band_width: int = 1, max_steps: int | None = None):
+    def __init__(
+        self,
+        side: int = 10,
+        *,
+        band_width: int = 1,
+        max_steps: int | None = None,
+        slip: float = 0.0,
+        position_noise: float = 0.0,
+        goal_tolerance: float = 0.5,
+        rng: np.random.Generator | None = None,
+    ):
         if side < 2 * band_width + 1 or band_width < 1:
             raise ValueError(
                 f"need band_width >= 1 and side >= 2 band_width + 1 (two interior points "
                 f"per axis), got side={side}, band_width={band_width}"
             )
+        check_world(slip, position_noise, goal_tolerance)
         self.side = int(side)
         self.band_width = int(band_width)
         self.max_steps = default_max_steps(self.side) if max_steps is None else int(max_steps)
         if self.max_steps < 1:
             raise ValueError(f"max_steps must be >= 1, got {max_steps}")
+        self.slip = float(slip)
+        self.position_noise = float(position_noise)
+        self.goal_tolerance = float(goal_tolerance)
+        if rng is not None:
+            if not isinstance(rng, np.random.Generator):
+                raise TypeError("rng must be a numpy.random.Generator")
+            self._np_random = rng
         self.render_mode = None
         self.action_space = Discrete(NUM_ACTIONS)
         self.observation_space = Discrete(NUM_STATES)
         self._lo = self.band_width
         self._hi = self.side - self.band_width
         span = range(self._lo, self._hi + 1)
-        self.interior: tuple[Position, ...] = tuple((x, y) for x in span for y in span)
+        self.interior: tuple[tuple[int, int], ...] = tuple((x, y) for x in span for y in span)
         n = self.side
         # _goal_dir[dx + n][dy + n]: compass index of the offset (dx, dy), -1 for (0, 0).
         self._goal_dir = [
@@ -146,29 +215,42 @@ class SupportSquareEnv(_EnvBase):
         # _penalty_dir[x][y]: compass index of the nearest band (interior points only).
         self._penalty_dir = [[-1] * (n + 1) for _ in range(n + 1)]
         for x, y in self.interior:
-            self._penalty_dir[x][y] = direction_index(self.nearest_penalty_vector((x, y)))
-        self._distances: dict[Position, dict[Position, int]] = {}
+            self._penalty_dir[x][y] = self._penalty_direction(x, y)
+        self._distances: dict[tuple[int, int], dict[tuple[int, int], int]] = {}
         self._x = self._y = self._gx = self._gy = self._lo
+        self._state = 0
         self._steps = self._displacements = self._penalty_hits = 0
         self._done = True
 
     # ---------------------------------------------------------------- geometry
     def in_band(self, position: Position) -> bool:
-        """Whether a point of the square lies in the penalty band."""
+        """Whether a point lies in the penalty band: nearer than ``band_width - 1/2`` to
+        the square's edge (on the lattice: less than ``band_width`` from it)."""
         x, y = position
-        return not (self._lo <= x <= self._hi and self._lo <= y <= self._hi)
+        lo, hi = self._lo - 0.5, self._hi + 0.5
+        return not (lo <= x <= hi and lo <= y <= hi)
+
+    def _penalty_direction(self, x: float, y: float) -> int:
+        """Compass index of the nearest band from a point outside it (module doc)."""
+        lo, hi = self._lo - 1, self._hi + 1  # the band's innermost lattice rows/columns
+        gaps = (hi - x, y - lo, x - lo, hi - y)  # to the N, E, S, W bands
+        nearest = min(gaps)
+        mask = (
+            (gaps[0] == nearest)
+            | (gaps[1] == nearest) << 1
+            | (gaps[2] == nearest) << 2
+            | (gaps[3] == nearest) << 3
+        )
+        return _TIE_DIRECTION[mask]
 
     def nearest_penalty_vector(self, position: Position) -> Position:
-        """Vector from an interior point toward its nearest band point (module doc)."""
+        """Vector from a point outside the band toward its nearest band row (module doc)."""
         x, y = position
         if self.in_band(position):
             return (0, 0)
-        lo, hi = self._lo - 1, self._hi + 1  # the band's innermost rows/columns
-        gaps = (hi - x, y - lo, x - lo, hi - y)  # to the N, E, S, W bands
-        nearest = min(gaps)
-        tied = [v for v, gap in zip(_EDGE_VECTORS, gaps, strict=True) if gap == nearest]
-        sx, sy = sum(v[0] for v in tied), sum(v[1] for v in tied)
-        ux, uy = (sx, sy) if (sx, sy) != (0, 0) else tied[0]
+        lo, hi = self._lo - 1, self._hi + 1
+        nearest = min(hi - x, y - lo, x - lo, hi - y)
+        ux, uy = ACTION_DISPLACEMENTS[self._penalty_direction(x, y)]
         return (ux * nearest, uy * nearest)
 
     def state_of(self, position: Position, goal: Position) -> int:
@@ -176,29 +258,25 @@ class SupportSquareEnv(_EnvBase):
         x, y = position
         if self.in_band(position):
             return PENALTY
-        g = self._goal_dir[goal[0] - x + self.side][goal[1] - y + self.side]
-        if g < 0:
+        dx, dy = goal[0] - x, goal[1] - y
+        if math.hypot(dx, dy) <= self.goal_tolerance:
             return GOAL
-        return g * NUM_DIRECTIONS + self._penalty_dir[x][y]
+        return direction_index((dx, dy)) * NUM_DIRECTIONS + self._penalty_direction(x, y)
 
-    def optimal_steps(self, start: Position, goal: Position) -> int:
-        """Fewest moves from ``start`` to ``goal`` on the 8-connected interior (no band)."""
-        self._check_interior(start, "start")
+    def distances(self, goal: Position) -> dict[tuple[int, int], int]:
+        """Fewest moves to ``goal`` from every interior lattice point, on paths that never
+        enter the band (no slip, no noise); cached, do not modify."""
         self._check_interior(goal, "goal")
+        goal = (int(goal[0]), int(goal[1]))
         table = self._distances.get(goal)
         if table is None:
-            table = {goal: 0}
-            queue = deque([goal])
-            while queue:
-                px, py = queue.popleft()
-                d = table[(px, py)] + 1
-                for dx, dy in ACTION_DISPLACEMENTS:
-                    q = (px + dx, py + dy)
-                    if q not in table and not self.in_band(q):
-                        table[q] = d
-                        queue.append(q)
-            self._distances[goal] = table
-        return table[tuple(start)]
+            table = self._distances[goal] = lattice_distances(goal, lambda q: not self.in_band(q))
+        return table
+
+    def optimal_steps(self, start: Position, goal: Position) -> int:
+        """Fewest moves from ``start`` to ``goal``: :meth:`distances`."""
+        self._check_interior(start, "start")
+        return self.distances(goal)[(int(start[0]), int(start[1]))]
 
     def random_pair(self, rng: np.random.Generator) -> tuple[Position, Position]:
         """A uniformly random (start, goal) pair of distinct interior points."""
@@ -210,7 +288,7 @@ class SupportSquareEnv(_EnvBase):
     # ---------------------------------------------------------------- gymnasium API
     @property
     def position(self) -> Position:
-        """The CoM's current lattice point."""
+        """The CoM's current point."""
         return (self._x, self._y)
 
     @property
@@ -242,8 +320,10 @@ class SupportSquareEnv(_EnvBase):
         self._gx, self._gy = int(goal[0]), int(goal[1])
         self._steps = self._displacements = self._penalty_hits = 0
         self._done = False
-        state = self.state_of((self._x, self._y), (self._gx, self._gy))
-        return state, self._info(False, state)
+        x, y, n = self._x, self._y, self.side  # distinct interior lattice points: the tables
+        g = self._goal_dir[self._gx - x + n][self._gy - y + n]
+        self._state = g * NUM_DIRECTIONS + self._penalty_dir[x][y]
+        return self._state, self._info(False, self._state)
 
     def step(self, action: int):
         """Apply one action (0..7); returns ``(obs, reward, terminated, truncated, info)``."""
@@ -252,35 +332,57 @@ class SupportSquareEnv(_EnvBase):
         a = int(action)
         if not 0 <= a < NUM_ACTIONS:
             raise ValueError(f"action must be in 0..7, got {action!r}")
-        dx, dy = ACTION_DISPLACEMENTS[a]
-        x, y = self._x + dx, self._y + dy
-        self._steps += 1
-        terminated = False
-        lo, hi = self._lo, self._hi
-        if not (lo <= x <= hi and lo <= y <= hi):  # into the band, then back out
-            punished = True
-            reward = REWARD_PENALTY
-            self._displacements += 2
-            self._penalty_hits += 1
-            x, y = self._x, self._y
-        else:
-            punished = False
-            self._displacements += 1
-            self._x, self._y = x, y
-            if x == self._gx and y == self._gy:
-                reward = REWARD_GOAL
-                terminated = True
-            else:
-                reward = REWARD_STEP
-        if terminated:
-            state = GOAL
-        else:
-            g = self._goal_dir[self._gx - x + self.side][self._gy - y + self.side]
-            state = g * NUM_DIRECTIONS + self._penalty_dir[x][y]
+        state, reward, punished, terminated = self._advance(a, self.np_random)
         truncated = not terminated and self._steps >= self.max_steps
         self._done = terminated or truncated
         info = self._info(punished, PENALTY if punished else state)
         return state, reward, terminated, truncated, info
+
+    def _advance(self, action: int, rng: np.random.Generator) -> tuple[int, float, bool, bool]:
+        """Execute one move (module doc) with ``rng`` for slip and noise; updates position
+        and counters. Returns (next state, reward, punished, reached the goal)."""
+        slip = self.slip
+        if slip > 0.0:
+            u = rng.random()
+            if u < slip:
+                action = (action + (1 if u < 0.5 * slip else NUM_ACTIONS - 1)) % NUM_ACTIONS
+        dx, dy = ACTION_DISPLACEMENTS[action]
+        self._steps += 1
+        x, y, gx, gy = self._x, self._y, self._gx, self._gy
+        sigma = self.position_noise
+        if sigma > 0.0:
+            dx += sigma * rng.standard_normal()
+            dy += sigma * rng.standard_normal()
+            t_band = _exit_fraction(x, y, dx, dy, self._lo - 0.5, self._hi + 0.5)
+            t_goal = _entry_fraction(x - gx, y - gy, dx, dy, self.goal_tolerance)
+            punished = t_band < t_goal
+            reached = not punished and t_goal <= 1.0
+        else:  # the lattice: the band and the goal are decided by the end point
+            nx, ny = x + dx, y + dy
+            lo, hi = self._lo, self._hi
+            punished = not (lo <= nx <= hi and lo <= ny <= hi)
+            reached = nx == gx and ny == gy
+            if reached:
+                t_goal = 1.0 - self.goal_tolerance / math.hypot(dx, dy)
+        if punished:  # into the band, then back out by the reverse move
+            self._displacements += 2
+            self._penalty_hits += 1
+            return self._state, REWARD_PENALTY, True, False
+        self._displacements += 1
+        if reached:  # stops where it enters the goal region, as the robot does
+            self._x, self._y = x + t_goal * dx, y + t_goal * dy
+            self._state = GOAL
+            return GOAL, REWARD_GOAL, False, True
+        self._x, self._y = x + dx, y + dy
+        if sigma > 0.0:  # outside the goal region (it was not entered) and the band
+            x, y = self._x, self._y  # compass.direction_index of (gx - x, gy - y), inlined
+            g = int(math.floor((math.degrees(math.atan2(y - gy, gx - x)) + 22.5) / 45.0)) % 8
+            self._state = g * NUM_DIRECTIONS + self._penalty_direction(x, y)
+        else:
+            x, y = self._x, self._y
+            g = self._goal_dir[gx - x + self.side][gy - y + self.side]
+            self._state = g * NUM_DIRECTIONS + self._penalty_dir[x][y]
+        return self._state, REWARD_STEP, False, False
 
     def _info(self, punished: bool, transition_state: int) -> dict:
         return {
@@ -304,6 +406,45 @@ class SupportSquareEnv(_EnvBase):
             )
 
 
+def check_world(slip: float, position_noise: float, goal_tolerance: float) -> None:
+    """Raise ``ValueError`` unless ``0 <= slip <= 1``, ``position_noise >= 0`` (finite) and
+    ``0 < goal_tolerance < MAX_GOAL_TOLERANCE``."""
+    if not 0.0 <= slip <= 1.0:
+        raise ValueError(f"slip must be in [0, 1], got {slip!r}")
+    if not 0.0 <= position_noise < math.inf:
+        raise ValueError(f"position_noise must be finite and >= 0, got {position_noise!r}")
+    if not 0.0 < goal_tolerance < MAX_GOAL_TOLERANCE:
+        raise ValueError(
+            f"goal_tolerance must be in (0, {MAX_GOAL_TOLERANCE:.4f}), got {goal_tolerance!r}"
+        )
+
+
+def _exit_fraction(x: float, y: float, dx: float, dy: float, lo: float, hi: float) -> float:
+    """Fraction of the move (x, y) -> (x + dx, y + dy) at which it leaves the square
+    ``[lo, hi]^2`` it starts in; ``inf`` if it stays inside."""
+    t = math.inf
+    for p, d in ((x, dx), (y, dy)):
+        if p + d > hi:
+            t = min(t, (hi - p) / d)
+        elif p + d < lo:
+            t = min(t, (lo - p) / d)
+    return t
+
+
+def _entry_fraction(wx: float, wy: float, dx: float, dy: float, radius: float) -> float:
+    """Fraction of a move by (dx, dy), starting at offset (wx, wy) from the goal and
+    outside its region, at which it enters the disc of ``radius``; ``inf`` if it does not
+    within the move."""
+    a = dx * dx + dy * dy
+    b = wx * dx + wy * dy
+    c = wx * wx + wy * wy - radius * radius
+    disc = b * b - a * c
+    if disc < 0.0 or b >= 0.0:
+        return math.inf
+    t = (-b - math.sqrt(disc)) / a
+    return t if t <= 1.0 else math.inf
+
+
 def _or_minus_one(direction: int | None) -> int:
     return -1 if direction is None else direction
 
@@ -318,6 +459,7 @@ class EpisodeResult:
     steps: int  # actions taken
     displacements: int  # point moves: a punished step counts two (in and back out)
     penalty_hits: int
+    path: tuple[Position, ...] = ()  # the CoM after each action, from the start (if recorded)
 
 
 def run_episode(
@@ -330,23 +472,29 @@ def run_episode(
     greedy: bool = False,
     rng: np.random.Generator | None = None,
     reference: bool = False,
+    record_path: bool = False,
 ) -> EpisodeResult:
     """One episode from ``start`` to ``goal``: epsilon-greedy (or greedy) acting, learning
-    online from every transition if ``learn``. ``rng`` defaults to the agent's.
+    online from every transition if ``learn``. ``rng`` (default the agent's) drives the
+    agent; the world's slips and noise come from ``env.np_random``. ``record_path`` keeps
+    the CoM's points in the result.
 
     For the exact classes :class:`SupportSquareEnv` and :class:`ApproximateQAgent` this runs
     a fused loop that does, bit for bit, what ``env.step``, ``agent.act`` and
-    ``agent.update`` do (about 2.5x faster; the tests check they agree); ``reference=True``
-    forces the plain loop through the public methods.
+    ``agent.update`` do (faster; the tests check they agree); ``reference=True`` forces the
+    plain loop through the public methods.
     """
     gen = rng if rng is not None else agent.rng
     if not reference and type(env) is SupportSquareEnv and type(agent) is ApproximateQAgent:
-        return _fused_episode(env, agent, start, goal, learn, greedy, gen)
-    state, _ = env.reset(options={"start": start, "goal": goal})
+        return _fused_episode(env, agent, start, goal, learn, greedy, gen, record_path)
+    state, info = env.reset(options={"start": start, "goal": goal})
+    path = [info["position"]]
     act = agent.greedy_action if greedy else agent.act
     while True:
         action = act(state, gen)
         next_state, reward, terminated, truncated, info = env.step(action)
+        if record_path:
+            path.append(info["position"])
         if learn:
             agent.update(state, action, reward, info["transition_state"], info["punished"])
         state = next_state
@@ -357,6 +505,7 @@ def run_episode(
                 steps=info["steps"],
                 displacements=info["displacements"],
                 penalty_hits=info["penalty_hits"],
+                path=tuple(path) if record_path else (),
             )
 
 
@@ -368,14 +517,13 @@ def _fused_episode(
     learn: bool,
     greedy: bool,
     gen: np.random.Generator,
+    record_path: bool,
 ) -> EpisodeResult:
-    """``run_episode`` with env.step, agent.act and agent.update inlined (same arithmetic,
-    same order of random draws)."""
+    """``run_episode`` with agent.act and agent.update inlined around the world's own move
+    (same arithmetic, same order of random draws)."""
     state, _ = env.reset(options={"start": start, "goal": goal})
-    lo, hi, side = env._lo, env._hi, env.side
-    goal_dir, penalty_dir = env._goal_dir, env._penalty_dir
-    gx, gy, x, y = env._gx, env._gy, env._x, env._y
-    max_steps = env.max_steps
+    path = [env.position]
+    advance, world_rng, max_steps = env._advance, env.np_random, env.max_steps
     params = agent.parameters
     epsilon = 0.0 if greedy else params.epsilon
     gamma, bonus_k = params.gamma, params.exploration_bonus
@@ -384,9 +532,8 @@ def _fused_episode(
     flag, bonus, rates = agent._flag, agent._bonus, agent._rates
     learning_rate = params.learning_rate
     random, integers = gen.random, gen.integers
-    combos, displacements_of = _COMBO, ACTION_DISPLACEMENTS
-    steps = displacements = hits = 0
-    terminated = False
+    combos = _COMBO
+    steps = 0
     while True:
         # agent.act / agent.greedy_action
         if epsilon > 0.0 and random() < epsilon:
@@ -405,28 +552,10 @@ def _fused_episode(
             else:
                 ties = [a for a in range(NUM_ACTIONS) if q[a] == best]
                 action = ties[int(integers(len(ties)))]
-        # env.step
+        next_state, reward, punished, terminated = advance(action, world_rng)
         steps += 1
-        dx, dy = displacements_of[action]
-        nx, ny = x + dx, y + dy
-        if not (lo <= nx <= hi and lo <= ny <= hi):
-            punished = True
-            reward = REWARD_PENALTY
-            displacements += 2
-            hits += 1
-            next_state = state
-        else:
-            punished = False
-            displacements += 1
-            x, y = nx, ny
-            if x == gx and y == gy:
-                reward = REWARD_GOAL
-                terminated = True
-                next_state = GOAL
-            else:
-                reward = REWARD_STEP
-                g = goal_dir[gx - x + side][gy - y + side]
-                next_state = g * NUM_DIRECTIONS + penalty_dir[x][y]
+        if record_path:
+            path.append((env._x, env._y))
         # agent.update
         if learn:
             combo = combos[state // NUM_DIRECTIONS][action]
@@ -459,16 +588,44 @@ def _fused_episode(
         state = next_state
         if terminated or steps >= max_steps:
             break
-    env._x, env._y = x, y
-    env._steps, env._displacements, env._penalty_hits = steps, displacements, hits
     env._done = True
     return EpisodeResult(
         reached_goal=terminated,
         truncated=not terminated,
         steps=steps,
-        displacements=displacements,
-        penalty_hits=hits,
+        displacements=env._displacements,
+        penalty_hits=env._penalty_hits,
+        path=tuple(path) if record_path else (),
     )
+
+
+def path_area(path: Sequence[Position], start: Position, goal: Position) -> float:
+    """Area [units^2] between a CoM path and the straight segment from ``start`` to
+    ``goal`` (the measure of the thesis' Fig. 34): the path, closed at the goal, is cut
+    where it crosses the segment's line and the areas of the pieces are added unsigned.
+    0 for a path along the segment."""
+    sx, sy = float(start[0]), float(start[1])
+    ex, ey = float(goal[0]) - sx, float(goal[1]) - sy
+    length = math.hypot(ex, ey)
+    if length == 0.0:
+        raise ValueError("start and goal must differ")
+    ex, ey = ex / length, ey / length
+    # (u, v): along the segment and to its left
+    points = [((x - sx) * ex + (y - sy) * ey, (y - sy) * ex - (x - sx) * ey) for x, y in path]
+    points.append((length, 0.0))
+    total = piece = 0.0
+    for (u0, v0), (u1, v1) in zip(points, points[1:], strict=False):
+        if v0 * v1 < 0.0:  # crosses the line: close this piece at the crossing
+            uc = u0 + (u1 - u0) * v0 / (v0 - v1)
+            piece += 0.5 * v0 * (uc - u0)
+            total += abs(piece)
+            piece = 0.5 * v1 * (u1 - uc)
+        else:
+            piece += 0.5 * (v0 + v1) * (u1 - u0)
+        if v1 == 0.0:  # on the line: a piece ends here
+            total += abs(piece)
+            piece = 0.0
+    return total + abs(piece)
 
 
 # -------------------------------------------------------------------- curriculum
@@ -497,16 +654,24 @@ def curriculum_pairs(side: int, band_width: int = 1) -> list[tuple[Position, Pos
     return [(s, g) for s in anchors for g in anchors if s != g]
 
 
+class PretrainingWarning(RuntimeWarning):
+    """Pre-training stopped at ``max_sweeps`` before its weights settled."""
+
+
 @dataclass(frozen=True)
 class CurriculumConfig:
-    """Parameters of :func:`pretrain_curriculum` (module doc)."""
+    """Parameters of :func:`pretrain_curriculum` (module doc); the world's are those of
+    :class:`SupportSquareEnv`."""
 
-    start_side: int = 3  # side of the first, smallest world
-    side_increment: int = 3  # growth after each sweep that reached every goal
-    final_side: int = 10  # the test side: growth stops there
+    start_side: int = 3  # side of the first, smallest world [units]
+    side_increment: int = 3  # growth after each sweep that reached every goal [units]
+    final_side: int = 9  # the largest training world: growth stops there [units]
     weight_change_tolerance: float = 0.05  # converged: max |change of a weight| over a sweep
-    max_sweeps: int = 200  # give up (unconverged) after this many sweeps
-    band_width: int = 1  # penalty band width of every world
+    max_sweeps: int = 200  # give up (unconverged, with a PretrainingWarning) after this
+    band_width: int = 1  # penalty band width of every world [units]
+    slip: float = 0.0  # probability that a move goes to a neighbouring direction
+    position_noise: float = 0.0  # standard deviation of each move's error per axis [units]
+    goal_tolerance: float = 0.5  # radius of the goal region [units]
 
     def __post_init__(self) -> None:
         if not 2 * self.band_width + 1 <= self.start_side <= self.final_side:
@@ -515,6 +680,18 @@ class CurriculumConfig:
             raise ValueError("side_increment and max_sweeps must be >= 1")
         if not self.weight_change_tolerance >= 0.0:
             raise ValueError("weight_change_tolerance must be >= 0")
+        check_world(self.slip, self.position_noise, self.goal_tolerance)
+
+    def world(self, side: int, rng: np.random.Generator | None = None) -> SupportSquareEnv:
+        """The world of one side with this configuration's band, slip, noise and goal."""
+        return SupportSquareEnv(
+            side,
+            band_width=self.band_width,
+            slip=self.slip,
+            position_noise=self.position_noise,
+            goal_tolerance=self.goal_tolerance,
+            rng=rng,
+        )
 
 
 @dataclass
@@ -524,7 +701,8 @@ class CurriculumResult:
     converged: bool = False
     sweeps: int = 0
     episodes: int = 0
-    steps: int = 0
+    steps: int = 0  # actions taken
+    displacements: int = 0  # point moves (a punished action counts two)
     final_side: int = 0
     sides: list[int] = field(default_factory=list)  # the side of each sweep
     weight_changes: list[float] = field(default_factory=list)  # max |dw| of each sweep
@@ -537,7 +715,8 @@ def pretrain_curriculum(
     rng: np.random.Generator | None = None,
 ) -> CurriculumResult:
     """Pre-train ``agent`` in growing worlds (module doc); ``rng`` (default the agent's)
-    shuffles each sweep and drives the agent."""
+    shuffles each sweep, drives the agent and draws the worlds' slips and noise. Warns
+    (:class:`PretrainingWarning`) if it ends at ``max_sweeps`` unconverged."""
     config = config if config is not None else CurriculumConfig()
     gen = rng if rng is not None else agent.rng
     result = CurriculumResult()
@@ -546,7 +725,7 @@ def pretrain_curriculum(
     while result.sweeps < config.max_sweeps:
         env = envs.get(side)
         if env is None:
-            env = envs[side] = SupportSquareEnv(side, band_width=config.band_width)
+            env = envs[side] = config.world(side, gen)
         pairs = curriculum_pairs(side, config.band_width)
         order = gen.permutation(len(pairs))
         before = agent.weights
@@ -556,6 +735,7 @@ def pretrain_curriculum(
             episode = run_episode(env, agent, start, goal, rng=gen)
             result.episodes += 1
             result.steps += episode.steps
+            result.displacements += episode.displacements
             reached_all = reached_all and episode.reached_goal
         change = max(abs(a - b) for a, b in zip(agent.weights, before, strict=True))
         result.sweeps += 1
@@ -568,4 +748,12 @@ def pretrain_curriculum(
                 result.converged = True
                 break
             side = min(side + config.side_increment, config.final_side)
+    if not result.converged:
+        warnings.warn(
+            f"curriculum pre-training did not converge in {result.sweeps} sweeps (last "
+            f"weight change {result.weight_changes[-1]:.3g} > tolerance "
+            f"{config.weight_change_tolerance:g}); the agent is used as it is",
+            PretrainingWarning,
+            stacklevel=2,
+        )
     return result
