@@ -4,6 +4,7 @@ import json
 import os
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -101,10 +102,92 @@ def test_punishment_memory_is_majority_with_ties_punished():
     assert not agent.predicted_punishment(s, E)  # 1 of 3
 
 
+def test_exploration_bonus_in_an_update_target_is_k_over_visits():
+    agent = make(gamma=0.9, exploration_bonus=1.0)
+    s, s_next = c.state_index(E, W), c.state_index(N, S)
+    for _ in range(2):  # visit (s', N) twice; into GOAL, so no bonus is used yet
+        agent.update(s_next, N, 20.0, c.GOAL, punished=False)
+    agent.weights = [1.0, 0.0, 1.0, 0.0, 0.0]
+    assert agent.visit_count(s_next, N) == 2 and agent.visit_count(s_next, NE) == 0
+    # In s' (goal N): Q(N) = 2 with bonus 1/2; NE and NW: Q = 1, unvisited, bonus 1.
+    # max = 2.5 (k / (n + 1) would make it 2.333, k / n without the n = 0 rule inf).
+    q_sa = agent.q_value(s, N)  # goal E: action N is away on both axes: 0
+    difference = agent.update(s, N, -0.001, s_next, punished=False)
+    assert difference == pytest.approx(-0.001 + 0.9 * 2.5 - q_sa, abs=1e-12)
+    # the third visit lowers the bonus of (s', N) to 1/3: now the best is 2 + 1/3
+    agent.update(s_next, N, 20.0, c.GOAL, punished=False)
+    agent.weights = [1.0, 0.0, 1.0, 0.0, 0.0]
+    difference = agent.update(s, N, -0.001, s_next, punished=False)
+    assert difference == pytest.approx(-0.001 + 0.9 * (2 + 1 / 3), abs=1e-12)
+
+
+def reference_weights(transitions, p: AgentParameters):
+    """Eq. 61 / 67 written out from THESIS.md, independently of the agent's caches."""
+    w = np.zeros(5)
+    visits, punished_counts = np.zeros((64, 8), int), np.zeros((64, 8), int)
+
+    def features(s, a, punished):
+        return np.array(ag.action_features(s // 8, c.ACTION_DISPLACEMENTS[a], punished))
+
+    def q(s, a):
+        memory = visits[s, a] > 0 and 2 * punished_counts[s, a] >= visits[s, a]
+        return w @ features(s, a, memory)
+
+    for s, a, r, s_next, punished in transitions:
+        f = features(s, a, punished)
+        if punished or s_next >= 64:
+            target = r
+        else:
+            target = r + p.gamma * max(
+                q(s_next, b) + p.exploration_bonus / max(visits[s_next, b], 1) for b in range(8)
+            )
+        alpha = p.alpha0 * (1 + visits[s, a] / p.alpha_half_visits) ** -p.alpha_power
+        w = w + alpha * (target - w @ f) * f
+        visits[s, a] += 1
+        punished_counts[s, a] += punished
+    return w, q
+
+
+@pytest.mark.parametrize("k", [0.0, 3.0])
+def test_act_and_update_learn_what_eq_67_with_the_bonus_says(k):
+    from atlas_drake.learning.gridworld import SupportSquareEnv
+
+    p = AgentParameters(exploration_bonus=k, epsilon=0.2)
+    agent = ApproximateQAgent(rng=np.random.default_rng(7), parameters=p)
+    env = SupportSquareEnv(6, slip=0.2, rng=np.random.default_rng(8))
+    pairs = np.random.default_rng(9)
+    transitions = []
+    for _ in range(40):
+        start, goal = env.random_pair(pairs)
+        state, _ = env.reset(options={"start": start, "goal": goal})
+        done = False
+        while not done:
+            action = agent.act(state)
+            state_next, reward, terminated, truncated, info = env.step(action)
+            transition = (state, action, reward, info["transition_state"], info["punished"])
+            agent.update(*transition)
+            transitions.append(transition)
+            state, done = state_next, terminated or truncated
+    revisited = sum(1 for t in transitions if t[3] < 64 and not t[4])
+    assert revisited > 100
+    w, q = reference_weights(transitions, p)
+    assert agent.weights == pytest.approx(w, abs=1e-9)
+    data = agent.to_dict()
+    data["parameters"]["epsilon"] = 0.0
+    greedy = ApproximateQAgent.from_dict(data, rng=np.random.default_rng(0))
+    for s in range(64):  # acting is greedy on the learned Q (punishment memory included)
+        reference = [q(s, a) for a in range(8)]
+        assert agent.q_values(s) == pytest.approx(reference, abs=1e-9)
+        assert reference[greedy.act(s)] == pytest.approx(max(reference), abs=1e-9)
+    other = reference_weights(transitions, replace(p, exploration_bonus=k + 1.0))[0]
+    assert not np.allclose(w, other)  # the bonus does matter here
+
+
 def test_exploration_function_and_learning_rate():
     assert ag.exploration_value(2.0, 0, 1.0) == 3.0  # n = 0 counts as one visit
     assert ag.exploration_value(2.0, 1, 1.0) == 3.0
     assert ag.exploration_value(2.0, 4, 1.0) == 2.25
+    assert ag.exploration_bonus(4, 2.0) == 0.5
     p = AgentParameters()
     assert p.learning_rate(0) == 0.1
     assert p.learning_rate(100) == pytest.approx(0.1 * 11**-0.6)

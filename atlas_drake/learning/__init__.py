@@ -14,6 +14,7 @@ from .agent import (
     AgentParameters,
     ApproximateQAgent,
     action_features,
+    exploration_bonus,
     exploration_value,
     transition_reward,
 )
@@ -68,6 +69,7 @@ __all__ = [
     "SupportSquareEnv",
     "action_features",
     "curriculum_pairs",
+    "exploration_bonus",
     "greedy_path",
     "direction_index",
     "exploration_value",

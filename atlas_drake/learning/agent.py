@@ -134,9 +134,15 @@ _COMBO: tuple[tuple[int, ...], ...] = tuple(
 )
 
 
+def exploration_bonus(n: int, k: float) -> float:
+    """The bonus ``k / n`` of a Q-state visited ``n`` times (``k`` for ``n = 0``): the part
+    of the exploration function that the agent adds to each next Q-value in an update."""
+    return k / (n if n > 0 else 1)
+
+
 def exploration_value(u: float, n: int, k: float) -> float:
     """The exploration function ``f(u, n) = u + k / n``, with ``f(u, 0) = u + k``."""
-    return u + k / (n if n > 0 else 1)
+    return u + exploration_bonus(n, k)
 
 
 @dataclass(frozen=True)
@@ -185,7 +191,7 @@ def record_visit(visits, punished_counts, flag, bonus, i: int, punished: bool, k
     if punished:
         punished_counts[i] += 1
     flag[i] = 2 * punished_counts[i] >= visits[i]
-    bonus[i] = k / visits[i]
+    bonus[i] = exploration_bonus(visits[i], k)
 
 
 class ApproximateQAgent:
@@ -219,7 +225,7 @@ class ApproximateQAgent:
         self._flag = [
             n > 0 and 2 * p >= n for n, p in zip(self._visits, self._punished, strict=True)
         ]
-        self._bonus = [k / (n if n > 0 else 1) for n in self._visits]
+        self._bonus = [exploration_bonus(n, k) for n in self._visits]
         self._rates: list[float] = []  # alpha(n), tabulated on demand
 
     # ---------------------------------------------------------------- weights and memory
