@@ -2,27 +2,45 @@
 
 For each repetition (independent seeds spawned from one SeedSequence) two agents learn
 online for the same sequence of random (start, goal) pairs of distinct interior points in
-the side-10 world: "curriculum", pre-trained in growing worlds (3, 6, 9, 10) until its
-weights settle, and "direct", from zero weights. Each iteration (episode) records
-displacements taken / optimal displacements (shortest 8-connected path avoiding the penalty
-band; a punished move counts two: into the band and back out). A failed episode (truncated
-at the step limit, or with a penalty hit) keeps its ratio, censored for truncation, and is
-counted.
+the side-10 test world: "curriculum", pre-trained in reduced worlds (sides 3, 6, 9; never
+the test world) until its weights settle, and "direct", from zero weights. Moves are made
+as the robot makes them: with probability --slip (default 0.2, the thesis' 80/10/10 example)
+a move goes to a neighbouring compass direction, and each move has a Gaussian position
+error of --position-noise units per axis (default 0.1), so the CoM leaves the lattice; the
+goal region is a disc of 0.5 units (the robot's 0.01 m for a 0.02 m action unit).
 
-Writes DIR/figure33.png (box plots per iteration, top direct, bottom curriculum),
-DIR/summary.json and DIR/weights/{approach}_rep{NN}.json. Ctrl-C writes what is finished.
+Each iteration (episode) records the ratio displacements taken / optimal displacements
+(shortest 8-connected lattice path avoiding the penalty band; a punished move counts two:
+into the band and back out) and the path score: the area between the CoM path and the
+straight start-goal segment (the thesis' Fig. 34), in units^2. A failed episode (truncated
+at the step limit, or with a penalty hit) keeps its ratio, censored for truncation, and is
+counted. The cost of pre-training (episodes, moves, wall time) is reported for both
+approaches (the direct one has none); a pre-training that stopped at max_sweeps unconverged
+is a warning, on stderr and in the summary.
+
+The ablation repeats the experiment for each exploration bonus k of --sweep-exploration
+(default 0,1,5,20) with slip 0 and with the default slip, and tabulates both approaches'
+first-iteration and later-iteration median ratios, failures and pre-training cost.
+
+Writes DIR/figure33.png (box plots of the ratio per iteration, top direct, bottom
+curriculum), DIR/path_score.png (the path score per iteration and example paths),
+DIR/ablation.csv and DIR/ablation.png, DIR/summary.json and
+DIR/weights/{approach}_rep{NN}.json. Ctrl-C writes what is finished.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import json
+import math
 import os
 import platform
 import sys
 import time
+import warnings
 from collections.abc import Iterator, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +50,8 @@ from atlas_drake.learning import (
     AgentParameters,
     ApproximateQAgent,
     CurriculumConfig,
-    SupportSquareEnv,
+    PretrainingWarning,
+    path_area,
     pretrain_curriculum,
     run_episode,
 )
@@ -40,7 +59,15 @@ from atlas_drake.learning import (
 APPROACHES = ("direct", "curriculum")
 TEST_SIDE = 10
 RATIO_THRESHOLD = 1.2  # for iterations_to_median_ratio_1_2
-SUMMARY_FORMAT_VERSION = 1
+SUMMARY_FORMAT_VERSION = 2
+DEFAULT_SLIP = 0.2  # the thesis' example MDP: 80 % as asked, 10 % to each neighbour
+DEFAULT_POSITION_NOISE = 0.1  # [units] per axis and move: 2 mm on the robot's 0.02 m unit
+DEFAULT_SWEEP_EXPLORATION = (0.0, 1.0, 5.0, 20.0)
+DEFAULT_MAX_SWEEPS = 40  # pre-training cap: at most 12 + 72 + 38 x 72 = 2820 episodes
+EXPERIMENT_CURRICULUM = CurriculumConfig(
+    slip=DEFAULT_SLIP, position_noise=DEFAULT_POSITION_NOISE, max_sweeps=DEFAULT_MAX_SWEEPS
+)
+"""The curriculum, and the world of both approaches, of the experiment by default."""
 
 
 @dataclass
@@ -51,6 +78,9 @@ class RepetitionResult:
     ratios: dict[str, list[float]] = field(default_factory=dict)
     truncated: dict[str, list[bool]] = field(default_factory=dict)
     penalty_hits: dict[str, list[int]] = field(default_factory=dict)
+    path_areas: dict[str, list[float]] = field(default_factory=dict)  # [units^2]
+    test_moves: dict[str, int] = field(default_factory=dict)  # actions in the test world
+    paths: dict[str, list] = field(default_factory=dict)  # per iteration: (start, goal, path)
     agents: dict[str, ApproximateQAgent] = field(default_factory=dict)
     pretrain_wall_s: float = 0.0
     pretrain: dict = field(default_factory=dict)
@@ -66,29 +96,41 @@ def iterate_repetitions(
 ) -> Iterator[RepetitionResult]:
     """Run the experiment, yielding each repetition as it finishes.
 
-    Repetition ``r`` uses ``SeedSequence(seed).spawn(repetitions)[r]``, spawned again into
-    the test-pair, curriculum-agent and direct-agent generators, so a repetition does not
-    depend on how many others run.
+    ``curriculum`` (default :data:`EXPERIMENT_CURRICULUM`) gives the pre-training and the
+    world of both approaches (slip, noise, goal region). Repetition ``r`` uses
+    ``SeedSequence(seed).spawn(repetitions)[r]``, spawned again into the test-pair,
+    curriculum-agent, direct-agent and the two test worlds' generators, so a repetition
+    does not depend on how many others run. The curriculum agent's generator also draws
+    its pre-training worlds' slips and noise.
     """
-    curriculum = curriculum if curriculum is not None else CurriculumConfig()
-    env = SupportSquareEnv(TEST_SIDE, band_width=curriculum.band_width)
+    curriculum = curriculum if curriculum is not None else EXPERIMENT_CURRICULUM
+    if curriculum.final_side >= TEST_SIDE:
+        raise ValueError(f"the curriculum must stay below the test side {TEST_SIDE}")
     for index, rep_seed in enumerate(np.random.SeedSequence(seed).spawn(repetitions)):
-        pair_seed, curriculum_seed, direct_seed = rep_seed.spawn(3)
+        pair_seed, curriculum_seed, direct_seed, *world_seeds = rep_seed.spawn(5)
+        worlds = {
+            approach: curriculum.world(TEST_SIDE, np.random.default_rng(s))
+            for approach, s in zip(APPROACHES, world_seeds, strict=True)
+        }
         pair_rng = np.random.default_rng(pair_seed)
-        pairs = [env.random_pair(pair_rng) for _ in range(iterations)]
+        pairs = [worlds["direct"].random_pair(pair_rng) for _ in range(iterations)]
         result = RepetitionResult(index=index)
         curriculum_agent = ApproximateQAgent(
             rng=np.random.default_rng(curriculum_seed), parameters=parameters
         )
         t0 = time.perf_counter()
-        pretrain = pretrain_curriculum(curriculum_agent, curriculum)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PretrainingWarning)  # reported by summarize
+            pretrain = pretrain_curriculum(curriculum_agent, curriculum)
         result.pretrain_wall_s = time.perf_counter() - t0
         result.pretrain = {
             "converged": pretrain.converged,
             "sweeps": pretrain.sweeps,
             "episodes": pretrain.episodes,
             "steps": pretrain.steps,
+            "displacements": pretrain.displacements,
             "final_side": pretrain.final_side,
+            "last_weight_change": pretrain.weight_changes[-1],
         }
         result.agents = {
             "curriculum": curriculum_agent,
@@ -97,17 +139,105 @@ def iterate_repetitions(
             ),
         }
         for approach in APPROACHES:
-            agent = result.agents[approach]
-            ratios, truncated, hits = [], [], []
-            for start, goal in pairs:
-                episode = run_episode(env, agent, start, goal)
-                ratios.append(episode.displacements / env.optimal_steps(start, goal))
-                truncated.append(episode.truncated)
-                hits.append(episode.penalty_hits)
-            result.ratios[approach] = ratios
-            result.truncated[approach] = truncated
-            result.penalty_hits[approach] = hits
+            record = [
+                test_iteration(worlds[approach], result.agents[approach], start, goal)
+                for start, goal in pairs
+            ]
+            result.ratios[approach] = [r["ratio"] for r in record]
+            result.truncated[approach] = [r["truncated"] for r in record]
+            result.penalty_hits[approach] = [r["penalty_hits"] for r in record]
+            result.path_areas[approach] = [r["path_area"] for r in record]
+            result.test_moves[approach] = sum(r["steps"] for r in record)
+            result.paths[approach] = [
+                (s, g, r["path"]) for (s, g), r in zip(pairs, record, strict=True)
+            ]
         yield result
+
+
+def test_iteration(env, agent: ApproximateQAgent, start, goal) -> dict:
+    """One learning episode in the test world and its measures: ``ratio`` (displacements
+    / optimal steps), ``path_area`` [units^2], ``steps``, ``penalty_hits``, ``truncated``,
+    ``path``."""
+    episode = run_episode(env, agent, start, goal, record_path=True)
+    return {
+        "ratio": episode.displacements / env.optimal_steps(start, goal),
+        "path_area": path_area(episode.path, start, goal),
+        "steps": episode.steps,
+        "penalty_hits": episode.penalty_hits,
+        "truncated": episode.truncated,
+        "path": episode.path,
+    }
+
+
+def _median(values) -> float | None:
+    values = list(values)
+    return float(np.median(values)) if values else None
+
+
+def pretraining_warnings(results: Sequence[RepetitionResult], label: str = "") -> list[str]:
+    """One message per repetition whose curriculum pre-training did not converge."""
+    prefix = f"{label}: " if label else ""
+    return [
+        f"{prefix}repetition {r.index}: curriculum pre-training did not converge in "
+        f"{r.pretrain['sweeps']} sweeps (last weight change "
+        f"{r.pretrain['last_weight_change']:.3g}); its agent was tested as it was"
+        for r in results
+        if not r.pretrain["converged"]
+    ]
+
+
+def approach_summary(results: Sequence[RepetitionResult], approach: str) -> dict:
+    """The statistics of one approach over the repetitions (see :func:`summarize`)."""
+    ratios = np.array([r.ratios[approach] for r in results], dtype=float)
+    areas = np.array([r.path_areas[approach] for r in results], dtype=float)
+    truncated = np.array([r.truncated[approach] for r in results], dtype=bool)
+    hits = np.array([r.penalty_hits[approach] for r in results], dtype=int)
+    failed = truncated | (hits > 0)
+    if len(results):
+        median = np.median(ratios, axis=0)
+        q25, q75 = np.percentile(ratios, [25, 75], axis=0)
+        area_median = np.median(areas, axis=0)
+        area_q25, area_q75 = np.percentile(areas, [25, 75], axis=0)
+    else:
+        median = q25 = q75 = area_median = area_q25 = area_q75 = np.zeros(0)
+    below = np.flatnonzero(median <= RATIO_THRESHOLD)
+    pretrained = approach == "curriculum"
+    cost = [r.pretrain for r in results] if pretrained else [{}] * len(results)
+    walls = [r.pretrain_wall_s if pretrained else 0.0 for r in results]
+    later = ratios[:, 1:]
+    return {
+        "median_ratio_per_iteration": median.tolist(),
+        "q25_per_iteration": q25.tolist(),
+        "q75_per_iteration": q75.tolist(),
+        "iqr_per_iteration": (q75 - q25).tolist(),
+        "first_iteration_median_ratio": float(median[0]) if median.size else None,
+        "final_iteration_median_ratio": float(median[-1]) if median.size else None,
+        "later_iterations_median_ratio": float(np.median(later)) if later.size else None,
+        "later_iterations_mean_ratio": float(np.mean(later)) if later.size else None,
+        "iterations_to_median_ratio_1_2": int(below[0]) + 1 if below.size else None,
+        "failure_count": int(failed.sum()),
+        "first_iteration_failures": int(failed[:, 0].sum()) if len(results) else 0,
+        "later_iterations_failures": int(failed[:, 1:].sum()) if len(results) else 0,
+        "truncated_count": int(truncated.sum()),
+        "penalty_hit_episodes": int((hits > 0).sum()),
+        "penalty_hits_total": int(hits.sum()),
+        "failures_per_iteration": failed.sum(axis=0).astype(int).tolist() if len(results) else [],
+        "path_area_median_per_iteration": area_median.tolist(),
+        "path_area_q25_per_iteration": area_q25.tolist(),
+        "path_area_q75_per_iteration": area_q75.tolist(),
+        "first_iteration_median_path_area": float(area_median[0]) if area_median.size else None,
+        "later_iterations_median_path_area": float(np.median(areas[:, 1:]))
+        if areas[:, 1:].size
+        else None,
+        "pretrain_episodes_median": _median(c.get("episodes", 0) for c in cost),
+        "pretrain_moves_median": _median(c.get("steps", 0) for c in cost),
+        "pretrain_displacements_median": _median(c.get("displacements", 0) for c in cost),
+        "pretrain_wall_s_median": float(np.median(walls)) if walls else 0.0,
+        "pretrain_wall_s_max": float(np.max(walls)) if walls else 0.0,
+        "test_moves_median": _median(r.test_moves[approach] for r in results),
+        "ratios": ratios.tolist(),
+        "path_areas": areas.tolist(),
+    }
 
 
 def summarize(
@@ -120,48 +250,14 @@ def summarize(
     curriculum: CurriculumConfig,
     interrupted: bool,
 ) -> dict:
-    """The summary.json content, without ``wall_time_s``."""
-    approaches = {}
-    for approach in APPROACHES:
-        ratios = np.array([r.ratios[approach] for r in results], dtype=float)
-        truncated = np.array([r.truncated[approach] for r in results], dtype=bool)
-        hits = np.array([r.penalty_hits[approach] for r in results], dtype=int)
-        failed = truncated | (hits > 0)
-        if len(results):
-            median = np.median(ratios, axis=0)
-            q25, q75 = np.percentile(ratios, [25, 75], axis=0)
-        else:
-            median = q25 = q75 = np.zeros(0)
-        below = np.flatnonzero(median <= RATIO_THRESHOLD)
-        pretrain = [r.pretrain_wall_s for r in results] if approach == "curriculum" else []
-        approaches[approach] = {
-            "median_ratio_per_iteration": median.tolist(),
-            "q25_per_iteration": q25.tolist(),
-            "q75_per_iteration": q75.tolist(),
-            "iqr_per_iteration": (q75 - q25).tolist(),
-            "first_iteration_median_ratio": float(median[0]) if median.size else None,
-            "final_iteration_median_ratio": float(median[-1]) if median.size else None,
-            "iterations_to_median_ratio_1_2": int(below[0]) + 1 if below.size else None,
-            "failure_count": int(failed.sum()),
-            "truncated_count": int(truncated.sum()),
-            "penalty_hit_episodes": int((hits > 0).sum()),
-            "penalty_hits_total": int(hits.sum()),
-            "failures_per_iteration": failed.sum(axis=0).astype(int).tolist()
-            if len(results)
-            else [],
-            "pretrain_wall_s_median": float(np.median(pretrain)) if pretrain else 0.0,
-            "pretrain_wall_s_max": float(np.max(pretrain)) if pretrain else 0.0,
-            "ratios": ratios.tolist(),
-        }
+    """The summary.json content, without wall times of the whole run."""
+    approaches = {approach: approach_summary(results, approach) for approach in APPROACHES}
     pretrain_stats = [r.pretrain for r in results]
     approaches["curriculum"]["pretraining"] = {
         "converged": sum(p["converged"] for p in pretrain_stats),
-        "sweeps_median": float(np.median([p["sweeps"] for p in pretrain_stats]))
-        if pretrain_stats
-        else None,
-        "episodes_median": float(np.median([p["episodes"] for p in pretrain_stats]))
-        if pretrain_stats
-        else None,
+        "unconverged_repetitions": [r.index for r in results if not r.pretrain["converged"]],
+        "sweeps_median": _median(p["sweeps"] for p in pretrain_stats),
+        "episodes_median": _median(p["episodes"] for p in pretrain_stats),
         "final_sides": [p["final_side"] for p in pretrain_stats],
     }
     return {
@@ -172,15 +268,133 @@ def summarize(
         "iterations": iterations,
         "interrupted": interrupted,
         "test_side": TEST_SIDE,
-        "ratio": "displacements / optimal displacements (8-connected, avoiding the band); "
-        "iterations are numbered from 1",
+        "ratio": "displacements / optimal displacements (8-connected lattice, avoiding the "
+        "band, no slip or noise); iterations are numbered from 1",
+        "path_area": "area between the CoM path (closed at the goal) and the straight "
+        "start-goal segment [units^2], pieces between crossings added unsigned",
         "failure": "an episode truncated at the step limit (its ratio is a lower bound) or "
         "with at least one penalty hit; failures stay in the ratios",
+        "pretrain_moves": "actions taken in pre-training (0 for direct learning)",
         "agent_parameters": asdict(parameters),
         "curriculum": asdict(curriculum),
         "approaches": approaches,
+        "warnings": pretraining_warnings(results),
         "versions": _versions(),
     }
+
+
+# ---------------------------------------------------------------- ablation
+ABLATION_COLUMNS = (
+    "exploration_bonus",
+    "slip",
+    "approach",
+    "first_iteration_median_ratio",
+    "later_iterations_median_ratio",
+    "later_iterations_mean_ratio",
+    "first_iteration_failures",
+    "later_iterations_failures",
+    "later_iterations_median_path_area",
+    "pretrain_episodes_median",
+    "pretrain_moves_median",
+    "pretrain_wall_s_median",
+    "pretrain_unconverged",
+)
+
+
+def ablation_rows(
+    results: Sequence[RepetitionResult], exploration_bonus: float, slip: float
+) -> list[dict]:
+    """The ablation table's rows (``ABLATION_COLUMNS``) of one experiment, one per approach."""
+    rows = []
+    for approach in APPROACHES:
+        d = approach_summary(results, approach)
+        unconverged = sum(not r.pretrain["converged"] for r in results)
+        rows.append(
+            {
+                "exploration_bonus": exploration_bonus,
+                "slip": slip,
+                "approach": approach,
+                **{k: d[k] for k in ABLATION_COLUMNS[3:-1]},
+                "pretrain_unconverged": unconverged if approach == "curriculum" else 0,
+            }
+        )
+    return rows
+
+
+def run_ablation(
+    values: Sequence[float],
+    repetitions: int,
+    iterations: int,
+    seed: int,
+    *,
+    parameters: AgentParameters,
+    curriculum: CurriculumConfig,
+    done: dict | None = None,
+) -> tuple[list[dict], list[str]]:
+    """The experiment for each exploration bonus in ``values`` with slip 0 and with
+    ``curriculum.slip``; ``done`` maps (k, slip) to results already run. Returns the
+    table's rows and the pre-training warnings (one line per experiment)."""
+    done = done or {}
+    rows, notes = [], []
+    for k in values:
+        for slip in sorted({0.0, curriculum.slip}):
+            results = done.get((k, slip))
+            if results is None:
+                results = list(
+                    iterate_repetitions(
+                        repetitions,
+                        iterations,
+                        seed,
+                        parameters=replace(parameters, exploration_bonus=k),
+                        curriculum=replace(curriculum, slip=slip),
+                    )
+                )
+            rows += ablation_rows(results, k, slip)
+            missed = pretraining_warnings(results)
+            if missed:
+                notes.append(
+                    f"ablation k={k:g}, slip={slip:g}: {len(missed)} of {len(results)} "
+                    "curriculum pre-trainings did not converge"
+                )
+    return rows, notes
+
+
+def write_ablation_csv(rows: Sequence[dict], path: Path) -> None:
+    """The ablation table as CSV, one row per (k, slip, approach)."""
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=ABLATION_COLUMNS, lineterminator="\n")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: _fmt(v) for k, v in row.items()})
+
+
+def _fmt(value) -> str:
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return "" if value is None else str(value)
+
+
+def ablation_markdown(rows: Sequence[dict]) -> str:
+    """The ablation table in Markdown (the CSV's columns, shorter headers)."""
+    headers = ("k", "slip", "approach", "1st med", "2-N med", "2-N mean", "1st fail",
+               "2-N fail", "2-N area", "pre ep", "pre moves", "pre s", "unconv")  # fmt: skip
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    for row in rows:
+        lines.append("| " + " | ".join(_fmt(row[c]) for c in ABLATION_COLUMNS) + " |")
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------- figures
+def _figure(figsize):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=figsize)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+TITLES = {"direct": "direct learning (side 10)", "curriculum": "curriculum (3, 6, 9)"}
 
 
 def figure33(summary: dict):
@@ -189,23 +403,14 @@ def figure33(summary: dict):
     Returns a matplotlib Figure built without pyplot (no backend is switched, so it
     also works in a notebook).
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
     from matplotlib.ticker import FixedLocator, FormatStrFormatter, NullFormatter
 
-    fig = Figure(figsize=(10, 7))
-    FigureCanvasAgg(fig)
+    fig = _figure((10, 7))
     axes = fig.subplots(2, 1, sharex=True, sharey=True)
-    titles = {"direct": "direct learning (side 10)", "curriculum": "curriculum (3, 6, 9, 10)"}
     for ax, approach in zip(axes, APPROACHES, strict=True):
         data = summary["approaches"][approach]
         ratios = np.array(data["ratios"], dtype=float)
-        ax.boxplot(
-            list(ratios.T),
-            whis=1.5,
-            showfliers=False,
-            medianprops={"color": "red"},
-        )
+        ax.boxplot(list(ratios.T), whis=1.5, showfliers=False, medianprops={"color": "red"})
         ax.axhline(1.0, color="tab:green", lw=0.8, ls="--", label="optimal")
         ax.axhline(RATIO_THRESHOLD, color="gray", lw=0.8, ls=":", label="ratio 1.2")
         ax.set_yscale("log")
@@ -214,12 +419,78 @@ def figure33(summary: dict):
         ax.yaxis.set_minor_formatter(NullFormatter())
         ax.set_ylabel("steps / optimal steps")
         ax.set_title(
-            f"{titles[approach]}: {summary['repetitions_completed']} repetitions, "
+            f"{TITLES[approach]}: {summary['repetitions_completed']} repetitions, "
             f"{data['failure_count']} failed episodes (kept in the data)"
         )
         ax.legend(loc="upper right", fontsize="small")
     axes[-1].set_xlabel("iteration (episode in the side-10 test world)")
     fig.suptitle("Fig. 33 replica: median, quartiles, whiskers without outliers")
+    fig.tight_layout()
+    return fig
+
+
+def figure_path_score(summary: dict, example: RepetitionResult | None = None):
+    """The path score per iteration (box plots, both approaches) and, given a repetition,
+    its first and last test paths against the straight segments (like Fig. 34)."""
+    fig = _figure((11, 8 if example is not None else 4.5))
+    rows = 2 if example is not None else 1
+    for i, approach in enumerate(APPROACHES):
+        ax = fig.add_subplot(rows, 2, i + 1)
+        areas = np.array(summary["approaches"][approach]["path_areas"], dtype=float)
+        ax.boxplot(list(areas.T), whis=1.5, showfliers=False, medianprops={"color": "red"})
+        ax.set_title(TITLES[approach], fontsize="medium")
+        ax.set_xlabel("iteration")
+        ax.set_ylabel("area between path and segment [units$^2$]")
+        ax.tick_params(axis="x", labelsize="x-small")
+        if example is not None:
+            ax2 = fig.add_subplot(2, 2, i + 3)
+            runs = example.paths[approach]
+            for (start, goal, path), color, name in zip(
+                (runs[0], runs[-1]), ("tab:red", "tab:purple"), ("first", "last"), strict=True
+            ):
+                p = np.array(path, dtype=float)
+                ax2.plot(p[:, 1], p[:, 0], ".-", color=color, label=f"{name} iteration")
+                ax2.plot([start[1], goal[1]], [start[0], goal[0]], "--", color="tab:blue")
+                ax2.plot(goal[1], goal[0], "*", color="tab:green", ms=12)
+            ax2.plot([], [], "--", color="tab:blue", label="straight (optimal) segment")
+            ax2.set_xlim(TEST_SIDE, 0)  # north up, west left
+            ax2.set_ylim(0, TEST_SIDE)
+            ax2.set_aspect("equal")
+            ax2.set_xlabel("y (west) [units]")
+            ax2.set_ylabel("x (north) [units]")
+            ax2.set_title(f"repetition {example.index}: CoM paths", fontsize="medium")
+            ax2.legend(fontsize="x-small", loc="upper left")
+    fig.suptitle("Path score (the thesis' Fig. 34 measure): median, quartiles, whiskers")
+    fig.tight_layout()
+    return fig
+
+
+def figure_ablation(rows: Sequence[dict]):
+    """The ablation: median ratios (first iteration, iterations 2-N) and failures against
+    the exploration bonus k, per approach and slip."""
+    fig = _figure((12, 4))
+    axes = fig.subplots(1, 3)
+    panels = (
+        ("first_iteration_median_ratio", "first-iteration median ratio"),
+        ("later_iterations_median_ratio", "iterations 2-N: median ratio"),
+        ("later_iterations_failures", "iterations 2-N: failed episodes"),
+    )
+    ks = sorted({row["exploration_bonus"] for row in rows})
+    for ax, (key, label) in zip(axes, panels, strict=True):
+        for approach, marker in zip(APPROACHES, ("o", "s"), strict=True):
+            for slip, ls in zip(sorted({row["slip"] for row in rows}), ("--", "-"), strict=False):
+                mine = {
+                    r["exploration_bonus"]: r[key]
+                    for r in rows
+                    if r["approach"] == approach and r["slip"] == slip
+                }
+                ys = [mine.get(k, math.nan) for k in ks]
+                ax.plot(range(len(ks)), ys, ls, marker=marker, label=f"{approach}, slip {slip:g}")
+        ax.set_xticks(range(len(ks)), [f"{k:g}" for k in ks])
+        ax.set_xlabel("exploration bonus k")
+        ax.set_title(label, fontsize="medium")
+    axes[0].legend(fontsize="x-small")
+    fig.suptitle("Ablation: exploration bonus and slip")
     fig.tight_layout()
     return fig
 
@@ -241,6 +512,7 @@ def _versions() -> dict:
     return versions
 
 
+# ---------------------------------------------------------------- command line
 def _count(minimum: int):
     def parse(text: str) -> int:
         try:
@@ -252,6 +524,29 @@ def _count(minimum: int):
         return value
 
     return parse
+
+
+def _real(low: float, high: float = math.inf):
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not low <= value <= high or not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"{text} is not in [{low:g}, {high:g}]")
+        return value
+
+    return parse
+
+
+def _bonus_list(text: str) -> tuple[float, ...]:
+    if text.strip().lower() == "none":
+        return ()
+    parse = _real(0.0)
+    values = tuple(parse(part) for part in text.split(","))
+    if len(set(values)) != len(values):
+        raise argparse.ArgumentTypeError(f"{text!r} repeats a value")
+    return values
 
 
 def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
@@ -277,12 +572,47 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
         "--seed", type=_count(0), default=0, help="root seed of the SeedSequence (default 0)"
     )
     parser.add_argument(
+        "--slip",
+        type=_real(0.0, 1.0),
+        default=DEFAULT_SLIP,
+        help=f"probability that a move goes to a neighbouring direction (default {DEFAULT_SLIP})",
+    )
+    parser.add_argument(
+        "--position-noise",
+        type=_real(0.0),
+        default=DEFAULT_POSITION_NOISE,
+        help="standard deviation of each move's position error per axis [units] "
+        f"(default {DEFAULT_POSITION_NOISE})",
+    )
+    parser.add_argument(
+        "--max-sweeps",
+        type=_count(1),
+        default=DEFAULT_MAX_SWEEPS,
+        help="cap on the curriculum's sweeps; a pre-training that reaches it unconverged is "
+        f"a warning (default {DEFAULT_MAX_SWEEPS})",
+    )
+    parser.add_argument(
+        "--exploration",
+        type=_real(0.0),
+        default=AgentParameters().exploration_bonus,
+        help="exploration bonus k of f(u, n) = u + k/n "
+        f"(default {AgentParameters().exploration_bonus:g})",
+    )
+    parser.add_argument(
+        "--sweep-exploration",
+        type=_bonus_list,
+        default=DEFAULT_SWEEP_EXPLORATION,
+        metavar="K,K,...",
+        help="exploration bonuses of the ablation, each with slip 0 and --slip "
+        "(default 0,1,5,20; 'none' skips the ablation)",
+    )
+    parser.add_argument(
         "--out",
         type=Path,
         default=Path("runs/train"),
         help="output directory, created if missing (default runs/train)",
     )
-    parser.add_argument("--quiet", action="store_true", help="print nothing on success")
+    parser.add_argument("--quiet", action="store_true", help="print nothing but warnings")
     return parser.parse_args(argv)
 
 
@@ -298,6 +628,12 @@ def _check_writable(out: Path) -> str | None:
     return None
 
 
+def _write_json(data: dict, path: Path) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1) + "\n")
+    os.replace(tmp, path)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the experiment and write its outputs; returns the exit status."""
     args = parse_args(argv)
@@ -306,7 +642,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"python -m atlas_drake.train: error: {problem}", file=sys.stderr)
         return 2
     t0 = time.perf_counter()
-    parameters, curriculum = AgentParameters(), CurriculumConfig()
+    parameters = AgentParameters(exploration_bonus=args.exploration)
+    curriculum = replace(
+        EXPERIMENT_CURRICULUM,
+        slip=args.slip,
+        position_noise=args.position_noise,
+        max_sweeps=args.max_sweeps,
+    )
     results: list[RepetitionResult] = []
     interrupted = False
     try:
@@ -334,19 +676,51 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     if results:
         plot_figure33(summary, args.out / "figure33.png")
-    summary["wall_time_s"] = time.perf_counter() - t0
-    tmp = args.out / "summary.json.tmp"
-    tmp.write_text(json.dumps(summary, indent=1) + "\n")
-    os.replace(tmp, args.out / "summary.json")
+        figure_path_score(summary, results[0]).savefig(args.out / "path_score.png", dpi=110)
+    summary["wall_time_s"] = time.perf_counter() - t0  # the Fig. 33 part
+    if args.sweep_exploration and not interrupted:
+        t1 = time.perf_counter()
+        try:
+            rows, notes = run_ablation(
+                args.sweep_exploration,
+                args.repetitions,
+                args.iterations,
+                args.seed,
+                parameters=parameters,
+                curriculum=curriculum,
+                done={(args.exploration, args.slip): results},
+            )
+        except KeyboardInterrupt:
+            interrupted = summary["interrupted"] = True
+            print("interrupted: the ablation is not written", file=sys.stderr)
+        else:
+            summary["ablation"] = {"columns": list(ABLATION_COLUMNS), "rows": rows}
+            summary["warnings"] += notes
+            write_ablation_csv(rows, args.out / "ablation.csv")
+            figure_ablation(rows).savefig(args.out / "ablation.png", dpi=110)
+        summary["ablation_wall_time_s"] = time.perf_counter() - t1
+    summary["total_wall_time_s"] = time.perf_counter() - t0
+    _write_json(summary, args.out / "summary.json")
+    for message in summary["warnings"]:
+        print(f"warning: {message}", file=sys.stderr)
     if not args.quiet:
         for approach in APPROACHES:
             d = summary["approaches"][approach]
             print(
-                f"{approach:10s} first median {d['first_iteration_median_ratio']}, final "
-                f"median {d['final_iteration_median_ratio']}, median <= 1.2 from iteration "
-                f"{d['iterations_to_median_ratio_1_2']}, failures {d['failure_count']}"
+                f"{approach:10s} median ratio: first {_fmt(d['first_iteration_median_ratio'])}, "
+                f"iterations 2-{args.iterations} {_fmt(d['later_iterations_median_ratio'])} "
+                f"(mean {_fmt(d['later_iterations_mean_ratio'])}); path area: first "
+                f"{_fmt(d['first_iteration_median_path_area'])}, later "
+                f"{_fmt(d['later_iterations_median_path_area'])}; failures "
+                f"{d['failure_count']}; pre-training: {_fmt(d['pretrain_episodes_median'])} "
+                f"episodes, {_fmt(d['pretrain_moves_median'])} moves (medians)"
             )
-        print(f"wrote {args.out} in {summary['wall_time_s']:.2f} s")
+        if "ablation" in summary:
+            print(ablation_markdown(summary["ablation"]["rows"]))
+        print(
+            f"wrote {args.out}: Fig. 33 part {summary['wall_time_s']:.2f} s, total "
+            f"{summary['total_wall_time_s']:.2f} s"
+        )
     return 130 if interrupted else 0
 
 
