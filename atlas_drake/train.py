@@ -63,7 +63,7 @@ SUMMARY_FORMAT_VERSION = 2
 DEFAULT_SLIP = 0.2  # the thesis' example MDP: 80 % as asked, 10 % to each neighbour
 DEFAULT_POSITION_NOISE = 0.1  # [units] per axis and move: 2 mm on the robot's 0.02 m unit
 DEFAULT_SWEEP_EXPLORATION = (0.0, 1.0, 5.0, 20.0)
-DEFAULT_MAX_SWEEPS = 40  # pre-training cap: at most 12 + 72 + 38 x 72 = 2820 episodes
+DEFAULT_MAX_SWEEPS = 30  # pre-training cap: at most 12 + 72 + 28 x 72 = 2100 episodes
 EXPERIMENT_CURRICULUM = CurriculumConfig(
     slip=DEFAULT_SLIP, position_noise=DEFAULT_POSITION_NOISE, max_sweeps=DEFAULT_MAX_SWEEPS
 )
