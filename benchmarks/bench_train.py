@@ -1,13 +1,14 @@
-"""Benchmark of the learning core: the full default Fig. 33 experiment and one pre-training.
+"""Benchmark of the learning core: the full default experiment and one pre-training.
 
 Measures, on this machine and in this run:
 - the full default experiment, ``python -m atlas_drake.train`` (20 repetitions x 2
-  approaches x 20 iterations), as a subprocess: wall time including interpreter start-up,
-  imports, the figure and the files (target <= 20 s);
-- one curriculum pre-training (repetition 0's agent; target <= 1 s), and the median and
-  maximum over the experiment's 20 pre-trainings (from its summary.json);
+  approaches x 20 iterations, then the exploration/slip ablation), as a subprocess: wall
+  time including interpreter start-up, imports, the figures and the files (target <= 60 s),
+  and its Fig. 33 part alone as the run reports it (``wall_time_s``, target <= 20 s);
+- one curriculum pre-training in the experiment's world (repetition 0's agent; target
+  <= 1 s), and the median and maximum over the experiment's 20 pre-trainings;
 - the baseline: one plain direct-learning run (one agent, 20 episodes in the side-10
-  world), against which the two figures above are given as ratios; the thesis' ~180 s for
+  world), against which the figures above are given as ratios; the thesis' ~180 s for
   direct learning is reported as a reference figure.
 
 Usage: ``python benchmarks/bench_train.py [--json]``.
@@ -33,30 +34,31 @@ sys.path.insert(0, str(ROOT))
 from atlas_drake import train  # noqa: E402
 from atlas_drake.learning import (  # noqa: E402
     ApproximateQAgent,
-    SupportSquareEnv,
     pretrain_curriculum,
     run_episode,
 )
 
 THESIS_DIRECT_LEARNING_S = 180.0  # "about three minutes" (thesis ch. 5)
-TARGET_EXPERIMENT_S = 20.0
+TARGET_EXPERIMENT_S = 60.0  # the whole default run, ablation included
+TARGET_FIGURE33_S = 20.0  # its Fig. 33 part
 TARGET_PRETRAIN_S = 1.0
 
 
 def repetition_zero_generators(seed: int = 0):
-    """The (pairs, curriculum, direct) generators of repetition 0, as train.py makes them."""
+    """The (pairs, curriculum, direct, curriculum world, direct world) generators of
+    repetition 0, as train.py makes them."""
     rep = np.random.SeedSequence(seed).spawn(1)[0]
-    return [np.random.default_rng(s) for s in rep.spawn(3)]
+    return [np.random.default_rng(s) for s in rep.spawn(5)]
 
 
 def time_pretraining(repeats: int = 3) -> float:
     """Median wall time of repetition 0's curriculum pre-training."""
     times = []
     for _ in range(repeats):
-        _, curriculum_rng, _ = repetition_zero_generators()
+        curriculum_rng = repetition_zero_generators()[1]
         agent = ApproximateQAgent(rng=curriculum_rng)
         t0 = time.perf_counter()
-        pretrain_curriculum(agent)
+        pretrain_curriculum(agent, train.EXPERIMENT_CURRICULUM)
         times.append(time.perf_counter() - t0)
     return float(np.median(times))
 
@@ -65,8 +67,8 @@ def time_direct_run(iterations: int = 20, repeats: int = 5) -> float:
     """Median wall time of one direct-learning run: repetition 0's direct agent."""
     times = []
     for _ in range(repeats):
-        pair_rng, _, direct_rng = repetition_zero_generators()
-        env = SupportSquareEnv(train.TEST_SIDE)
+        pair_rng, _, direct_rng, _, world_rng = repetition_zero_generators()
+        env = train.EXPERIMENT_CURRICULUM.world(train.TEST_SIDE, world_rng)
         pairs = [env.random_pair(pair_rng) for _ in range(iterations)]
         agent = ApproximateQAgent(rng=direct_rng)
         t0 = time.perf_counter()
@@ -113,8 +115,11 @@ def main() -> int:
             "platform": platform.platform(),
         },
         "experiment_wall_s": experiment_s,
-        "experiment_in_process_wall_s": summary["wall_time_s"],
+        "experiment_in_process_wall_s": summary["total_wall_time_s"],
         "experiment_target_s": TARGET_EXPERIMENT_S,
+        "figure33_part_wall_s": summary["wall_time_s"],
+        "figure33_part_target_s": TARGET_FIGURE33_S,
+        "ablation_wall_s": summary.get("ablation_wall_time_s"),
         "pretrain_wall_s": pretrain_s,
         "pretrain_wall_s_median_of_experiment": curriculum["pretrain_wall_s_median"],
         "pretrain_wall_s_max_of_experiment": curriculum["pretrain_wall_s_max"],
@@ -124,7 +129,9 @@ def main() -> int:
         "pretrain_over_baseline": pretrain_s / direct_s,
         "thesis_direct_learning_s": THESIS_DIRECT_LEARNING_S,
         "experiment_over_thesis_direct": experiment_s / THESIS_DIRECT_LEARNING_S,
-        "within_targets": experiment_s <= TARGET_EXPERIMENT_S and pretrain_s <= TARGET_PRETRAIN_S,
+        "within_targets": experiment_s <= TARGET_EXPERIMENT_S
+        and summary["wall_time_s"] <= TARGET_FIGURE33_S
+        and pretrain_s <= TARGET_PRETRAIN_S,
     }
     if args.json:
         print(json.dumps(report, indent=1))
@@ -133,6 +140,10 @@ def main() -> int:
             f"default experiment (subprocess): {experiment_s:6.2f} s  "
             f"(target {TARGET_EXPERIMENT_S:g} s; {report['experiment_over_baseline']:.0f}x "
             f"one direct run; thesis direct learning ~{THESIS_DIRECT_LEARNING_S:g} s)"
+        )
+        print(
+            f"  its Fig. 33 part:              {summary['wall_time_s']:6.2f} s  "
+            f"(target {TARGET_FIGURE33_S:g} s); ablation {report['ablation_wall_s']:.2f} s"
         )
         print(
             f"one curriculum pre-training:     {pretrain_s:6.3f} s  "
