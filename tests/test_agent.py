@@ -122,7 +122,7 @@ def test_exploration_bonus_in_an_update_target_is_k_over_visits():
 
 
 def reference_weights(transitions, p: AgentParameters):
-    """Eq. 61 / 67 written out from THESIS.md, independently of the agent's caches."""
+    """The thesis' eq. 61 / 67 written out, independently of the agent's caches."""
     w = np.zeros(5)
     visits, punished_counts = np.zeros((64, 8), int), np.zeros((64, 8), int)
 

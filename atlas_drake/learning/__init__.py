@@ -1,4 +1,4 @@
-"""The learning core, plain Python + numpy, no Drake (THESIS.md sections 5-7).
+"""The learning core, plain Python + numpy, no Drake: the thesis' learners.
 
 - :mod:`.compass`: the 8 compass directions (x north, y west), the 66 states, the 8 actions;
 - :mod:`.agent`: :class:`ApproximateQAgent`, approximate Q-learning on the thesis' 5 features;

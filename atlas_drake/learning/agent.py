@@ -1,4 +1,4 @@
-"""Approximate Q-learning with the thesis' five binary features (THESIS.md sections 5-6).
+"""Approximate Q-learning with the thesis' five binary features.
 
 ``Q(s, a) = w . f(s, a)`` over the 512 Q-states (64 non-terminal states x 8 actions).
 

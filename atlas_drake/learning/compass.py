@@ -1,4 +1,4 @@
-"""Compass directions, the 66 learning states and the 8 actions (THESIS.md section 6).
+"""Compass directions, the 66 learning states and the 8 actions, as the thesis defines them.
 
 Frame: the ground plane of the support polygon, x forward = **north**, y left = **west**
 (so east is -y). Vectors may be in any length unit (metres on the robot, displacement

@@ -1,4 +1,4 @@
-"""The scaled support-polygon environment and the curriculum (THESIS.md sections 6-7).
+"""The thesis' scaled support-polygon environment and its curriculum.
 
 **Environment.** The support polygon scaled to a square of side ``N`` displacement units
 (x north, y west, as in :mod:`.compass`). The **penalty band** is the polygon's edge: the
