@@ -11,13 +11,14 @@ from pathlib import Path
 
 from atlas_drake.analysis.plots import save_all
 from atlas_drake.analysis.traces import Trace, TraceError
-from atlas_drake.cli import OneLineParser
+from atlas_drake.cli import OneLineParser, add_figure_options
 
 
 def main(argv=None) -> int:
     parser = OneLineParser(prog="python -m atlas_drake.plots", description=__doc__.split("\n\n")[0])
     parser.add_argument("run", type=Path, help="a run folder, or its traces.npz")
     parser.add_argument("--out", type=Path, default=None, help="folder for the figures")
+    add_figure_options(parser)
     args = parser.parse_args(argv)
     path = args.run / "traces.npz" if args.run.is_dir() else args.run
     if not path.is_file():
@@ -28,7 +29,7 @@ def main(argv=None) -> int:
     except TraceError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    for written in save_all(trace, args.out or path.parent / "plots"):
+    for written in save_all(trace, args.out or path.parent / "plots", args.dpi, args.format):
         print(written)
     return 0
 

@@ -16,7 +16,7 @@ import datetime
 import sys
 from pathlib import Path
 
-from atlas_drake.cli import OneLineParser
+from atlas_drake.cli import OneLineParser, add_figure_options
 from atlas_drake.control.config import CONTROLLER_MODES
 from atlas_drake.planning.config import ACTION_MAPS
 from atlas_drake.sim.scenario import ScenarioError, load_scenario
@@ -56,6 +56,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("--no-replay", action="store_true", help="do not write replay.html")
     parser.add_argument("--no-plots", action="store_true", help="do not write plots/")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_figure_options(parser)
     return parser.parse_args(argv)
 
 
@@ -116,6 +117,8 @@ def main(argv=None) -> int:
             replay=not args.no_replay,
             plots=not args.no_plots,
             progress=not args.quiet,
+            figure_format=args.format,
+            dpi=args.dpi,
         )
     except WalkError as e:
         print(f"error: {e}", file=sys.stderr)

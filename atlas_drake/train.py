@@ -45,7 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
-from atlas_drake.cli import OneLineParser
+from atlas_drake.cli import OneLineParser, add_figure_options
 from atlas_drake.learning import (
     AgentParameters,
     ApproximateQAgent,
@@ -495,9 +495,9 @@ def figure_ablation(rows: Sequence[dict]):
     return fig
 
 
-def plot_figure33(summary: dict, path: Path) -> None:
-    """Writes ``figure33`` of a summary to ``path`` (PNG)."""
-    figure33(summary).savefig(path, dpi=120)
+def plot_figure33(summary: dict, path: Path, dpi: int = 120) -> None:
+    """Writes ``figure33`` of a summary to ``path`` (its suffix gives the format)."""
+    figure33(summary).savefig(path, dpi=dpi)
 
 
 def _versions() -> dict:
@@ -613,6 +613,7 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
         help="output directory, created if missing (default runs/train)",
     )
     parser.add_argument("--quiet", action="store_true", help="print nothing but warnings")
+    add_figure_options(parser)
     return parser.parse_args(argv)
 
 
@@ -675,8 +676,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         interrupted=interrupted,
     )
     if results:
-        plot_figure33(summary, args.out / "figure33.png")
-        figure_path_score(summary, results[0]).savefig(args.out / "path_score.png", dpi=110)
+        ext, dpi = args.format, args.dpi
+        plot_figure33(summary, args.out / f"figure33.{ext}", dpi=dpi)
+        figure_path_score(summary, results[0]).savefig(args.out / f"path_score.{ext}", dpi=dpi)
     summary["wall_time_s"] = time.perf_counter() - t0  # the Fig. 33 part
     if args.sweep_exploration and not interrupted:
         t1 = time.perf_counter()
@@ -697,7 +699,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             summary["ablation"] = {"columns": list(ABLATION_COLUMNS), "rows": rows}
             summary["warnings"] += notes
             write_ablation_csv(rows, args.out / "ablation.csv")
-            figure_ablation(rows).savefig(args.out / "ablation.png", dpi=110)
+            figure_ablation(rows).savefig(args.out / f"ablation.{args.format}", dpi=args.dpi)
         summary["ablation_wall_time_s"] = time.perf_counter() - t1
     summary["total_wall_time_s"] = time.perf_counter() - t0
     _write_json(summary, args.out / "summary.json")

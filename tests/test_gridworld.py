@@ -125,7 +125,7 @@ def test_seeded_reset_is_deterministic_and_in_space():
 
 
 def test_gymnasium_env_checker_passes():
-    pytest.importorskip("gymnasium")
+    pytest.importorskip("gymnasium", reason="pip install -e '.[dev]' brings gymnasium")
     from gymnasium.utils.env_checker import check_env
 
     with warnings.catch_warnings(record=True) as caught:

@@ -24,6 +24,8 @@ RANKS = {
     "train": 7,
     "exams": 7,
     "plots": 7,
+    "traces": 7,
+    "compare": 7,
 }
 
 

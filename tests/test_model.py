@@ -116,7 +116,8 @@ STANDING = dict(
 def needs_reference():
     return pytest.mark.skipif(
         not REFERENCE.exists(),
-        reason=f"reference model not found at {REFERENCE} (only needed to compare against)",
+        reason=f"reference model not found at {REFERENCE}: put the project's shared/ folder "
+        "(reference/atlas_minimal_contact.urdf) beside the repository, as CI does",
     )
 
 
@@ -196,7 +197,10 @@ def urdf_xml() -> ET.Element:
 @pytest.fixture(scope="module")
 def reference():
     if not REFERENCE.exists():
-        pytest.skip(f"reference model not found at {REFERENCE}")
+        pytest.skip(
+            f"reference model not found at {REFERENCE}: put the project's shared/ folder "
+            "beside the repository, as CI does"
+        )
     plant = MultibodyPlant(1e-3)
     Parser(plant).AddModelsFromString(reference_text_without_visuals(), "urdf")
     plant.Finalize()

@@ -251,3 +251,34 @@ def test_trace_load_errors(tmp_path):
     np.savez(other, format_version=np.array(99), meta=np.array("{}"))
     with pytest.raises(TraceError, match="format version"):
         Trace.load(other)
+
+
+def test_path_straightness_is_one_for_a_straight_path_and_more_for_a_detour():
+    straight = np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0]])
+    assert plots.path_straightness(straight) == pytest.approx(1.0)
+    detour = np.array([[0.0, 0.0], [0.5, 0.5], [1.0, 0.0]])
+    assert plots.path_straightness(detour) == pytest.approx(np.sqrt(2.0))
+    short = np.array([[0.0, 0.0], [0.3, 0.0]])  # stopped short of a goal: still 1
+    assert plots.path_straightness(short) == pytest.approx(1.0)
+
+
+def test_returns_one_panel_per_agent_on_the_whole_reward_scale(trace):
+    fig = plots.plot_returns(trace)
+    agents = {e["agent"] for e in trace.meta["episodes"]}
+    bars = [ax for ax in fig.axes if ax.get_ylabel().startswith("actions")]
+    returns = [ax for ax in fig.axes if ax.get_ylabel().startswith("episode return")]
+    assert len(bars) == len(returns) == len(agents)
+    fig.canvas.draw()
+    for ax in returns:
+        assert ax.yaxis.get_offset_text().get_text() == ""  # no "+1.999e1"
+        low, high = ax.get_ylim()
+        assert low <= -1.0 and high >= 20.0
+
+
+def test_tracking_draws_every_group_with_its_own_style(trace):
+    fig = plots.plot_tracking(trace)
+    lines = fig.axes[0].get_lines()
+    labels = [line.get_label() for line in lines]
+    assert not any(label.startswith("all joints") for label in labels)
+    assert any(label.startswith("legs") for label in labels)
+    assert len({line.get_linestyle() for line in lines}) == len(lines)

@@ -28,6 +28,10 @@ def test_two_steps_walked_safely(two_steps):
     assert s["min_step_length_m"] >= 0.10
     assert s["min_support_margin_m"] > 0.0  # the CoM never left the support polygon
     assert s["distance_m"] > 0.15
+    # One distance: the feet midpoint's travel, as the footprints figure says.
+    from atlas_drake.analysis.traces import feet_midpoint_distance
+
+    assert s["distance_m"] == feet_midpoint_distance(result.trace.meta["sole_poses"])
     assert s["max_joint_tracking_error_deg"] < 2.0
     assert s["controller_feasible_fraction"] == 1.0
 

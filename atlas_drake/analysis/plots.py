@@ -46,6 +46,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon
 
 from atlas_drake.analysis.traces import Trace, feet_midpoint_distance
@@ -393,18 +394,19 @@ def _shift_windows(trace: Trace) -> list[dict]:
     return out
 
 
-def _length_ratio(path: np.ndarray, goal: np.ndarray) -> float:
-    """Length of ``path`` over the straight distance from its first point to ``goal``."""
-    return _path_length(path) / max(float(np.linalg.norm(goal - path[0])), 1e-9)
+def path_straightness(path: np.ndarray) -> float:
+    """Length of ``path`` over the straight distance between its ends (>= 1; 1 for a
+    straight path): how much longer than the straight line the path went."""
+    return _path_length(path) / max(float(np.linalg.norm(path[-1] - path[0])), 1e-9)
 
 
 def plot_shift_paths(trace: Trace) -> Figure:
     """Fig. 34: CoM path of the first and the last SHIFT on the feet vs the straight path.
 
     The commanded CoM is the agent's path (one compass move per action); the measured
-    CoM lags it and is drawn until CONVERGE ends. The ratios are path length over the
-    straight distance from the path's start to the goal (the measured path stops within
-    the goal tolerance, so its ratio can be slightly below 1).
+    CoM lags it and is drawn until CONVERGE ends. Each path's ratio is its length over
+    the straight line between its own ends (``path_straightness``: 1 for a straight
+    path, larger for a detour), the measure of the thesis' Fig. 34.
     """
     sole = _sole(trace)
     windows = _shift_windows(trace)
@@ -433,10 +435,10 @@ def plot_shift_paths(trace: Trace) -> Figure:
             ax.plot(*measured.T, color="k", lw=1.3, label="measured CoM (shift + converge)")
             ax.plot(*shift[-1], "x", color="k", ms=7, mew=1.5, label="measured at shift end")
             ax.plot(*start, "o", color="tab:green", ms=6, label="shift start")
-            ratios.append(f"measured {_length_ratio(measured, goal):.2f}")
+            ratios.append(f"measured {path_straightness(measured):.2f}")
         if len(commanded):
             ax.plot(*commanded.T, color="tab:orange", lw=1.2, label="commanded CoM (agent)")
-            ratios.append(f"commanded {_length_ratio(commanded, goal):.2f}")
+            ratios.append(f"commanded {path_straightness(commanded):.2f}")
         ax.plot(*goal, "*", color="tab:red", ms=12, label="goal")
         straight = np.linalg.norm(goal - measured[0]) * 100 if len(measured) else np.nan
         which = "first" if w["index"] == 0 else "last"
@@ -444,7 +446,7 @@ def plot_shift_paths(trace: Trace) -> Figure:
             ax,
             f"{which} shift ({w['index'] + 1} of {len(windows)}), "
             f"t = {w['start']:.2f}-{w['end']:.2f} s, straight {straight:.1f} cm\n"
-            f"path length / straight: {', '.join(ratios) or 'n/a'}",
+            f"path length / straight line between its ends: {', '.join(ratios) or 'n/a'}",
         )
         ax.autoscale_view()
     axes[-1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
@@ -524,18 +526,23 @@ def plot_tracking(trace: Trace) -> Figure:
     ax = fig.add_subplot()
     _shade_phases(ax, _phase_spans_or_none(trace, "tracking_errors.png"))
     worst = np.argmax(err.max(axis=0))
-    ax.plot(
-        t,
-        err.max(axis=1),
-        color="k",
-        lw=2.6,
-        alpha=0.35,
-        label=f"all joints (peak {err.max():.2f} deg, {names[worst]})",
-    )
-    for (group, idx), color in zip(_group_indices(names).items(), GROUP_COLORS, strict=False):
-        ax.plot(t, err[:, idx].max(axis=1), color=color, lw=0.9, label=f"{group} (max)")
+    styles = ("-", "--", "-.", ":", (0, (5, 1)))
+    for (group, idx), color, style in zip(
+        _group_indices(names).items(), GROUP_COLORS, styles * 3, strict=False
+    ):
+        ax.plot(
+            t,
+            err[:, idx].max(axis=1),
+            color=color,
+            lw=1.1,
+            ls=style,
+            label=f"{group} (peak {err[:, idx].max():.2f} deg)",
+        )
     ax.set_ylabel("|q_d - q| [deg]")
-    ax.set_title("Joint tracking error (target minus measured position), max over each group")
+    ax.set_title(
+        "Joint tracking error (target minus measured position), max over each group; "
+        f"peak {err.max():.2f} deg at {names[worst]}"
+    )
     ax.set_yscale("log")
     ax.set_ylim(bottom=max(1e-3, float(np.min(err.max(axis=1), initial=1.0)) * 0.5))
     _time_axis(ax, t)
@@ -592,33 +599,55 @@ def plot_torques(trace: Trace) -> Figure:
 
 
 def plot_returns(trace: Trace) -> Figure:
-    """Each agent's return and length per episode; filled markers reached the goal."""
+    """One panel per agent: the actions of each episode (bars), whether it reached its
+    goal (green) or not (red), the punished actions in it (vetoes and penalty-band
+    entries, from the ``planner_status`` penalty count; black tops), and the return."""
     episodes = _meta(trace, "episodes")
-    fig = _figure(figsize=(10, 6.5), layout="constrained")
-    ax_ret, ax_len = fig.subplots(2, 1, sharex=True)
     agents = list(AGENT_NAMES) + sorted({e["agent"] for e in episodes} - set(AGENT_NAMES))
-    for agent in agents:
+    agents = [a for a in agents if any(e["agent"] == a for e in episodes)]
+    try:
+        t_pen, penalties = _col(trace, "planner_status", "penalties")
+    except MissingTraceData:
+        t_pen, penalties = None, None
+    fig = _figure(figsize=(4.2 * max(len(agents), 1) + 1.0, 5.5), layout="constrained")
+    axes = fig.subplots(1, max(len(agents), 1), squeeze=False)[0]
+    for ax, agent in zip(axes, agents, strict=False):
         mine = [e for e in episodes if e["agent"] == agent]
-        if not mine:
-            continue
         k = np.arange(1, len(mine) + 1)
+        actions = np.array([float(e.get("steps", 0)) for e in mine])
         reached = np.array([bool(e.get("reached_goal")) for e in mine])
-        color = AGENT_COLORS.get(agent, "0.5")
-        for ax, key in ((ax_ret, "episode_return"), (ax_len, "steps")):
-            v = np.array([float(e.get(key, np.nan)) for e in mine])
-            ax.plot(k, v, color=color, lw=1.0, label=agent)
-            ax.plot(k[reached], v[reached], "o", color=color, ms=6)
-            ax.plot(k[~reached], v[~reached], "x", color=color, ms=7, mew=2)
-    ax_ret.plot([], [], "o", color="0.3", label="reached the goal")
-    ax_ret.plot([], [], "x", color="0.3", mew=2, label="did not reach it")
-    ax_ret.set_ylabel("episode return [-]")
-    ax_ret.set_title(f"Agents' episodes during the walk ({len(episodes)} episodes)")
-    ax_ret.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
-    ax_len.set_ylabel("steps (actions) in the episode [-]")
-    ax_len.set_xlabel("episode of the agent [-]")
-    for ax in (ax_ret, ax_len):
-        ax.grid(True, lw=0.3, alpha=0.5)
-    ax_len.xaxis.get_major_locator().set_params(integer=True)
+        punished = np.zeros(len(mine))
+        if t_pen is not None:
+            before = np.interp([e["start_time"] for e in mine], t_pen, penalties)
+            after = np.interp([e["end_time"] for e in mine], t_pen, penalties)
+            punished = np.maximum(after - before, 0.0)
+        colors = np.where(reached, "tab:green", "tab:red")
+        ax.bar(k, actions, color=colors, alpha=0.7, width=0.8)
+        ax.bar(k, np.minimum(punished, actions), color="k", width=0.8, label="punished")
+        ax.set_xlabel("episode [-]")
+        ax.set_ylabel("actions in the episode [-]")
+        ax.xaxis.get_major_locator().set_params(integer=True)
+        ax.grid(True, axis="y", lw=0.3, alpha=0.5)
+        ret = ax.twinx()
+        returns = np.array([float(e.get("episode_return", np.nan)) for e in mine])
+        ret.plot(k, returns, "o-", color="0.2", ms=4, lw=0.8)
+        ret.set_ylabel("episode return [-] (+20 goal, -10 per punishment)")
+        # The whole reward scale, so a return of 19.99 reads as "reached, no punishment".
+        ret.set_ylim(min(-1.0, float(np.nanmin(returns, initial=0.0)) - 1.0), 21.0)
+        ret.ticklabel_format(axis="y", useOffset=False, style="plain")
+        ax.set_title(
+            f"{agent}: {len(mine)} episodes, {int(reached.sum())} reached the goal, "
+            f"{int(punished.sum())} punished",
+            fontsize="medium",
+        )
+    handles = [
+        Patch(color="tab:green", alpha=0.7, label="reached its goal"),
+        Patch(color="tab:red", alpha=0.7, label="did not"),
+        Patch(color="k", label="punished actions"),
+        Line2D([], [], color="0.2", marker="o", ms=4, lw=0.8, label="return (right axis)"),
+    ]
+    fig.legend(handles=handles, loc="outside lower center", ncols=4, fontsize="small")
+    fig.suptitle(f"The agents' episodes during the walk ({len(episodes)} in all)")
     return fig
 
 
@@ -633,12 +662,15 @@ FIGURES = {
 }
 
 
-def save_all(trace: Trace, folder: str | Path, dpi: int = 110) -> list[Path]:
-    """Writes every figure of FIGURES into folder (created); returns the files written.
+def save_all(trace: Trace, folder: str | Path, dpi: int = 110, fmt: str = "png") -> list[Path]:
+    """Writes every figure of FIGURES into folder (created) as ``fmt`` (png, pdf or
+    svg) at ``dpi``; returns the files written.
 
     A figure whose data the trace lacks (MissingTraceData) or holds malformed (a meta
     record without a field, ...) is skipped with a warning.
     """
+    if fmt not in ("png", "pdf", "svg"):
+        raise ValueError(f"figure format must be png, pdf or svg, got {fmt!r}")
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     written = []
@@ -653,7 +685,7 @@ def save_all(trace: Trace, folder: str | Path, dpi: int = 110) -> list[Path]:
                 f"{file_name} skipped: malformed trace data ({type(e).__name__}: {e})", stacklevel=2
             )
             continue
-        path = folder / file_name
+        path = folder / Path(file_name).with_suffix(f".{fmt}")
         fig.savefig(path, dpi=dpi)
         written.append(path)
     return written

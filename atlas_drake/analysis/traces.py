@@ -110,3 +110,59 @@ def feet_midpoint_distance(phase_log) -> float:
         return 0.0
     first, last = phase_log[0], phase_log[-1]
     return 0.5 * (last["left"][0] + last["right"][0] - first["left"][0] - first["right"][0])
+
+
+_SAFETY_METRES = {"margin", "predicted_margin", "pelvis_z", "penalty_dx", "penalty_dy"}
+
+
+def column_unit(signal: str, name: str) -> str:
+    """The unit of a logged column, by the package's naming rules ("-" when none)."""
+    if signal == "state":
+        if name.startswith("pelvis_q"):
+            return "-"  # the base's quaternion
+        base = {"pelvis_x", "pelvis_y", "pelvis_z"}
+        if name in base:
+            return "m"
+        if name.startswith("pelvis_w"):
+            return "rad/s"
+        if name.startswith("pelvis_v"):
+            return "m/s"
+        return "rad" if name.endswith("_q") else "rad/s"
+    if signal == "actuation":
+        return "N m"
+    if name.endswith("_q_d"):
+        return "rad"
+    if name.endswith("_v_d"):
+        return "rad/s"
+    if signal == "diagnostics":
+        if "_tau_" in name:
+            return "N m"
+        if "_f_" in name:
+            return "N"
+        if "cop_" in name:
+            return "m"
+        return "N, N m" if name == "residual" else "-"
+    if signal == "safety_status":
+        return "m" if name.startswith(("com_", "predicted_com_")) or name in _SAFETY_METRES else "-"
+    if signal == "planner_status":
+        if name.startswith(("commanded_com_", "goal_")):
+            return "m"
+        return "N" if name == "swing_force" else "-"
+    return "-"
+
+
+def export_csv(trace: Trace, folder: str | Path) -> list[Path]:
+    """One CSV a signal in ``folder`` (created): a header ``time [s],<column> [<unit>],...``
+    then a row per sample. Returns the files written."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, signal in trace.signals.items():
+        header = ",".join(
+            ["time [s]"] + [f"{column} [{column_unit(name, column)}]" for column in signal.names]
+        )
+        path = folder / f"{name}.csv"
+        table = np.column_stack([signal.times, signal.data])
+        np.savetxt(path, table, delimiter=",", header=header, comments="", fmt="%.9g")
+        written.append(path)
+    return written

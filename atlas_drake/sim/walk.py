@@ -61,6 +61,8 @@ def walk(
     replay: bool = True,
     plots: bool = True,
     progress: bool = True,
+    figure_format: str = "png",
+    dpi: int = 110,
 ) -> WalkResult:
     """Runs the walk and writes the run folder (module docstring)."""
     folder = Path(folder)
@@ -134,7 +136,7 @@ def walk(
     summary["end_reason"] = end_reason
     if plots:
         files["plots"] = folder / "plots"
-        save_all(trace, files["plots"])
+        save_all(trace, files["plots"], dpi, figure_format)
     if replay and station.visualizer is not None:
         station.visualizer.StopRecording()
         station.visualizer.PublishRecording()

@@ -1,0 +1,38 @@
+"""A run's logged signals for other tools.
+
+    python -m atlas_drake.traces export runs/<run> --csv [--out DIR]
+
+writes one CSV a signal (``state.csv``, ``actuation.csv``, ...) into ``<run>/csv/`` (or
+DIR): a header ``time [s],<column> [<unit>],...`` then a row per logged sample.
+"""
+
+import sys
+from pathlib import Path
+
+from atlas_drake.analysis.traces import Trace, TraceError, export_csv
+from atlas_drake.cli import OneLineParser
+
+
+def main(argv=None) -> int:
+    parser = OneLineParser(
+        prog="python -m atlas_drake.traces", description=__doc__.split("\n\n")[0]
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="export")
+    export = commands.add_parser("export", help="write the signals as CSV files")
+    export.add_argument("run", type=Path, help="a run folder, or its traces.npz")
+    export.add_argument("--csv", action="store_true", required=True, help="as CSV (one a signal)")
+    export.add_argument("--out", type=Path, default=None, help="folder (default <run>/csv)")
+    args = parser.parse_args(argv)
+    path = args.run / "traces.npz" if args.run.is_dir() else args.run
+    try:
+        trace = Trace.load(path)
+    except TraceError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    for written in export_csv(trace, args.out or path.parent / "csv"):
+        print(written)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
