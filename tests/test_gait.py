@@ -2,8 +2,6 @@
 
 import numpy as np
 import pytest
-from pydrake.common.value import AbstractValue
-from pydrake.multibody.plant import ContactResults
 from pydrake.systems.analysis import Simulator
 
 from atlas_drake.kinematics.posture import sole_poses
@@ -40,9 +38,7 @@ class Harness:
         self.set_state(atlas.q_nominal)
         self.status = np.zeros(len(SAFETY_STATUS_NAMES))
         self.dut.GetInputPort("safety_status").FixValue(self.ctx, self.status)
-        self.dut.GetInputPort("contact_results").FixValue(
-            self.ctx, AbstractValue.Make(ContactResults())
-        )
+        self.dut.GetInputPort("foot_normal_forces").FixValue(self.ctx, np.zeros(2))
         self.sim.Initialize()
 
     def set_state(self, q):

@@ -16,6 +16,7 @@ RANKS = {
     "kinematics": 2,
     "control": 3,
     "safety": 3,
+    "sensing": 3,
     "planning": 4,
     "analysis": 5,
     "sim": 6,

@@ -19,7 +19,7 @@ from dataclasses import is_dataclass
 import numpy as np
 from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
-from pydrake.multibody.plant import ContactResults, MultibodyPlant
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from atlas_drake.kinematics.posture import PostureError, PostureSolver
@@ -29,7 +29,7 @@ from atlas_drake.planning.config import GaitConfig
 from atlas_drake.planning.phases import GaitCycle
 from atlas_drake.planning.plan import PLANNER_STATUS_NAMES, GaitPhase, Plan
 from atlas_drake.planning.robot_view import RobotView
-from atlas_drake.robot.model import AtlasModel, foot_normal_forces
+from atlas_drake.robot.model import AtlasModel
 from atlas_drake.safety.config import SafetyConfig
 from atlas_drake.safety.status import SAFETY_STATUS_NAMES
 from atlas_drake.safety.system import SafetyStatus
@@ -71,7 +71,8 @@ class GaitPlanner(LeafSystem):
     Input ports:
     - ``estimated_state`` (nq + nv): plant state [m, rad, m/s, rad/s].
     - ``safety_status`` (``len(SAFETY_STATUS_NAMES)``): the safety system's status.
-    - ``contact_results`` (ContactResults): for touch-down.
+    - ``foot_normal_forces`` (2): the ground's normal force on the left and the right
+      foot [N] (from the foot force-torque sensors, or exact): for touch-down.
 
     Output ports (from the state: no direct feedthrough):
     - ``proposed_joint_targets`` (60): q_d then v_d of the 30 joints, actuator order
@@ -109,9 +110,7 @@ class GaitPlanner(LeafSystem):
         nx = plant.num_positions() + plant.num_velocities()
         self._state_port = self.DeclareVectorInputPort("estimated_state", nx)
         self._status_port = self.DeclareVectorInputPort("safety_status", len(SAFETY_STATUS_NAMES))
-        self._contact_port = self.DeclareAbstractInputPort(
-            "contact_results", AbstractValue.Make(ContactResults())
-        )
+        self._forces_port = self.DeclareVectorInputPort("foot_normal_forces", 2)
         self._plan = self.DeclareAbstractState(
             AbstractValue.Make(Plan(GaitPhase.SETTLE, np.array(q_nominal), np.zeros(n)))
         )
@@ -206,7 +205,8 @@ class GaitPlanner(LeafSystem):
 
     def _swing_forces(self, context) -> dict:
         """side -> ground normal force on that foot [N]."""
-        return foot_normal_forces(self._plant, self._contact_port.Eval(context), self._model)
+        left, right = self._forces_port.Eval(context)
+        return {"left": float(left), "right": float(right)}
 
 
 def _pelvis_height(plant, model, q) -> float:

@@ -30,6 +30,7 @@ from pydrake.visualization import VisualizationConfig
 from atlas_drake.control.config import ControllerConfig
 from atlas_drake.planning.config import GaitConfig, LoadTransferConfig
 from atlas_drake.safety.config import SafetyConfig
+from atlas_drake.sensing.config import SensorsConfig
 from atlas_drake.validation import Range, ScenarioError, check, check_ranges, check_value, positive
 
 __all__ = ["Scenario", "ScenarioError", "StandConfig", "load_scenario", "dump_scenario"]
@@ -75,6 +76,7 @@ class Scenario:
     simulator_config: SimulatorConfig = field(default_factory=SimulatorConfig)
     ground_static_friction: float = 1.0  # Coulomb static friction, sole on ground [-]
     ground_dynamic_friction: float = 1.0  # Coulomb dynamic friction [-]
+    sensors: SensorsConfig = field(default_factory=SensorsConfig)  # instruments, estimator
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     stand: StandConfig = field(default_factory=StandConfig)
     load_transfer: LoadTransferConfig = field(default_factory=LoadTransferConfig)
@@ -121,6 +123,7 @@ class Scenario:
             Range(1e-3, 10.0, "s"),
         )
         check_model_url(self.model_url)
+        self.sensors.validate()
         self.controller.validate()
         self.stand.validate()
         self.load_transfer.validate()

@@ -19,6 +19,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.common import RandomGenerator
 from pydrake.geometry import Meshcat, SceneGraph
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
@@ -29,6 +30,8 @@ from pydrake.visualization import ApplyVisualizationConfig
 from atlas_drake.control.computed_torque import ComputedTorqueController
 from atlas_drake.robot.contact import SupportMode
 from atlas_drake.robot.model import AtlasModel, add_atlas, nominal_posture
+from atlas_drake.sensing.estimator import StateEstimator
+from atlas_drake.sensing.sensors import TrueFootForces, add_sensors
 from atlas_drake.sim.scenario import Scenario
 
 _CONTROLLER_TARGET_PORTS = ("desired_state", "desired_acceleration", "support_mode")
@@ -62,6 +65,7 @@ class Station:
     loggers: dict = field(default_factory=dict)  # name -> VectorLogSink
     meshcat: Meshcat | None = None
     visualizer: System | None = None  # the illustration MeshcatVisualizer (recording)
+    estimator: StateEstimator | None = None  # None with sensors: {mode: perfect}
     scenario: Scenario | None = None
 
     def log(self, name: str, context) -> tuple[np.ndarray, np.ndarray]:
@@ -104,7 +108,8 @@ def build_station(
         builder.AddSystem(source)
 
     state = plant.get_state_output_port(model.instance)
-    builder.Connect(state, controller.GetInputPort("estimated_state"))
+    estimated, foot_forces, estimator = _add_sensing(builder, plant, model, q_nominal, scenario)
+    builder.Connect(estimated, controller.GetInputPort("estimated_state"))
     builder.Connect(source.GetOutputPort("desired_state"), controller.GetInputPort("desired_state"))
     builder.Connect(source.GetOutputPort("support_mode"), controller.GetInputPort("support_mode"))
     if source.HasOutputPort("desired_acceleration"):
@@ -113,7 +118,9 @@ def build_station(
             controller.GetInputPort("desired_acceleration"),
         )
     if source.HasInputPort("estimated_state"):
-        builder.Connect(state, source.GetInputPort("estimated_state"))
+        builder.Connect(estimated, source.GetInputPort("estimated_state"))
+    if source.HasInputPort("foot_normal_forces"):
+        builder.Connect(foot_forces, source.GetInputPort("foot_normal_forces"))
     if source.HasInputPort("contact_results"):
         builder.Connect(
             plant.get_contact_results_output_port(), source.GetInputPort("contact_results")
@@ -130,6 +137,8 @@ def build_station(
         "support_mode": LogVectorOutput(source.GetOutputPort("support_mode"), builder, period),
         "diagnostics": LogVectorOutput(controller.GetOutputPort("diagnostics"), builder, period),
     }
+    if estimator is not None:
+        loggers["estimated_state"] = LogVectorOutput(estimated, builder, period)
     for i in range(source.num_output_ports()):
         port = source.get_output_port(i)
         extra = port.get_name()
@@ -156,6 +165,38 @@ def build_station(
         meshcat=meshcat,
         visualizer=visualizer,
         scenario=scenario,
+        estimator=estimator,
+    )
+
+
+def _add_sensing(builder, plant, model, q_nominal, scenario: Scenario):
+    """(the estimated-state port, the foot-normal-forces port, the estimator or None).
+
+    ``sensors: {mode: perfect}``: the plant's state and the exact contact forces.
+    Otherwise the instruments (``sensing.sensors``) and the ``StateEstimator``.
+    """
+    config = scenario.sensors
+    if config.mode == "perfect":
+        forces = builder.AddNamedSystem("foot_forces", TrueFootForces(plant, model))
+        builder.Connect(
+            plant.get_contact_results_output_port(), forces.GetInputPort("contact_results")
+        )
+        return (
+            plant.get_state_output_port(model.instance),
+            forces.GetOutputPort("foot_normal_forces"),
+            None,
+        )
+    dt = scenario.plant_config.time_step
+    instruments = add_sensors(builder, plant, model, config, dt)
+    x0 = np.concatenate([q_nominal, np.zeros(plant.num_velocities())])
+    estimator = builder.AddNamedSystem("estimator", StateEstimator(plant, model, config, dt, x0))
+    for i in range(estimator.num_input_ports()):
+        name = estimator.get_input_port(i).get_name()
+        builder.Connect(instruments.GetOutputPort(name), estimator.get_input_port(i))
+    return (
+        estimator.GetOutputPort("estimated_state"),
+        instruments.GetOutputPort("foot_normal_forces"),
+        estimator,
     )
 
 
@@ -173,13 +214,24 @@ def _hold_posture(model: AtlasModel, q_nominal: np.ndarray) -> System:
 
 
 def make_simulator(station: Station, q0: np.ndarray | None = None) -> Simulator:
-    """A Simulator with the plant at q0 (default: nominal posture) and at rest."""
+    """A Simulator with the plant at q0 (default: nominal posture) and at rest.
+
+    With noisy sensors, the generators of the instruments' noise are seeded from the
+    scenario's ``random_seed`` (their state lives in the context), and the estimator
+    starts from the robot's known start pose.
+    """
     simulator = Simulator(station.diagram)
     if station.scenario is not None:
         ApplySimulatorConfig(station.scenario.simulator_config, simulator)
     context = simulator.get_mutable_context()
+    if station.estimator is not None:  # before the plant's state: this resets every state
+        station.diagram.SetRandomContext(context, RandomGenerator(station.scenario.random_seed))
     plant_context = station.plant.GetMyMutableContextFromRoot(context)
     station.plant.SetPositions(plant_context, station.q_nominal if q0 is None else q0)
-    station.plant.SetVelocities(plant_context, np.zeros(station.plant.num_velocities()))
+    nv = station.plant.num_velocities()
+    station.plant.SetVelocities(plant_context, np.zeros(nv))
+    if station.estimator is not None:  # the robot knows where it starts
+        x0 = np.concatenate([station.plant.GetPositions(plant_context), np.zeros(nv)])
+        station.estimator.set_start(station.estimator.GetMyMutableContextFromRoot(context), x0)
     simulator.Initialize()
     return simulator

@@ -1,0 +1,70 @@
+"""Configuration of the simulated instruments and the state estimator, with ranges.
+
+The default noise levels are those of an Atlas-class robot's instruments (each number's
+source is on its line); ``noise_scale`` multiplies every one of them, and
+``mode: perfect`` bypasses sensors and estimator (every system reads the plant's exact
+state, as before the sensors existed).
+"""
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+from atlas_drake.validation import Range, check_choice, check_ranges, positive
+
+SENSOR_MODES = ("noisy", "perfect")
+
+
+@dataclass
+class SensorsConfig:
+    """The instruments (``sensing.sensors``) and the estimator (``sensing.estimator``)."""
+
+    mode: str = "noisy"  # "noisy": sensors and estimator; "perfect": the plant's exact state
+    noise_scale: float = 1.0  # multiplies every noise level below [-]
+    # Joint encoders: a 16-bit absolute encoder per joint (humanoid joint encoders are
+    # 14-20 bit absolute; 16 bit is 9.6e-5 rad a count), white noise of half a count.
+    encoder_resolution: float = 2.0 * math.pi / 2**16  # quantisation step [rad]
+    encoder_noise: float = 5e-5  # position noise, standard deviation [rad]
+    # Joint velocity as a robot's servo loop reports it (differentiated counts, filtered
+    # on board): white noise [rad/s], then the estimator's low-pass filter.
+    velocity_noise: float = 0.01
+    # Pelvis IMU: the KVH 1750 class (Atlas's IMU): angle random walk 0.012 deg/sqrt(h),
+    # i.e. 3.5e-6 rad/s/sqrt(Hz): at 1 kHz a standard deviation of 1.1e-4 rad/s a sample.
+    gyro_noise: float = 1.1e-4  # [rad/s]
+    # Accelerometer velocity random walk 0.12 mg/sqrt(Hz): 0.026 m/s^2 a sample at 1 kHz.
+    accelerometer_noise: float = 0.026  # [m/s^2]
+    # The IMU's attitude output (its on-board filter): white noise and a slow random walk
+    # (yaw-dominated drift of an unaided filter, 0.01 deg/sqrt(s): 0.08 deg in a minute).
+    attitude_noise: float = 8.7e-4  # 0.05 deg, standard deviation [rad]
+    attitude_drift: float = 1.7e-4  # 0.01 deg/sqrt(s), random walk density [rad/sqrt(s)]
+    # Foot force-torque sensors (ankle 6-axis load cells of the ATI Omega160 class:
+    # resolution 0.5 N in f_z, 0.04 N m in torque; noise taken as one resolution step).
+    # The planner's touch-down threshold (5 N) is then ten standard deviations.
+    force_noise: float = 0.5  # [N]
+    torque_noise: float = 0.05  # [N m]
+    # The estimator.
+    contact_force: float = 40.0  # a foot is in contact above this F/T normal force [N]
+    velocity_cutoff: float = 100.0  # low-pass filter of the joint velocities [rad/s]
+    imu_fusion: float = 20.0  # bandwidth of the odometry correction of the IMU velocity [rad/s]
+
+    RANGES: ClassVar[dict] = {
+        "noise_scale": Range(0.0, 100.0),
+        "encoder_resolution": Range(0.0, 0.01, "rad"),
+        "encoder_noise": Range(0.0, 0.01, "rad"),
+        "velocity_noise": Range(0.0, 1.0, "rad/s"),
+        "gyro_noise": Range(0.0, 0.1, "rad/s"),
+        "accelerometer_noise": Range(0.0, 10.0, "m/s^2"),
+        "attitude_noise": Range(0.0, 0.1, "rad"),
+        "attitude_drift": Range(0.0, 0.01, "rad/sqrt(s)"),
+        "force_noise": Range(0.0, 100.0, "N"),
+        "torque_noise": Range(0.0, 10.0, "N m"),
+        "contact_force": positive(1000.0, "N"),
+        "velocity_cutoff": positive(1e4, "rad/s"),
+        "imu_fusion": positive(1e3, "rad/s"),
+    }
+
+    def validate(self, section: str = "sensors") -> "SensorsConfig":
+        """Raise ScenarioError on a value that cannot be used; return self."""
+        check_choice(f"{section}.mode", self.mode, SENSOR_MODES)
+        check_ranges(section, self)
+        return self

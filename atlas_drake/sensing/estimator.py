@@ -1,0 +1,182 @@
+"""StateEstimator: the plant state as the robot knows it, from its instruments.
+
+Each plant step (``time_step``):
+
+1. Orientation R_WP from the IMU's attitude output; angular velocity w_WP = R_WP w_P
+   from the gyroscope.
+2. Joint positions from the encoders; joint velocities low-pass filtered (first order,
+   ``velocity_cutoff``).
+3. Contact from the foot force-torque sensors: a foot whose normal force exceeds
+   ``contact_force`` stands. When a foot starts standing, its sole's position is
+   anchored in the world where the current estimate puts it.
+4. Leg odometry: with the joints and R_WP, forward kinematics gives each standing
+   sole's position p_PS and velocity relative to the pelvis; the pelvis is where the
+   anchors say, ``p_WP = anchor - p_PS`` (feet weighted by their normal forces), and
+   moves with ``v_WP = -v_PS`` (the sole is still). The IMU's acceleration carries the
+   velocity between odometry corrections (a complementary filter of bandwidth
+   ``imu_fusion``), and alone when no foot stands.
+
+The estimate starts from the robot's known start pose (``x0``). Its output
+``estimated_state`` has the plant state's layout, so every system that read the plant's
+state reads it unchanged.
+"""
+
+import numpy as np
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import EventStatus, LeafSystem
+
+from atlas_drake.robot.contact import SIDES
+from atlas_drake.robot.model import AtlasModel
+from atlas_drake.sensing.config import SensorsConfig
+from atlas_drake.sensing.sensors import GRAVITY_W
+
+# Discrete state layout.
+_P, _V, _ANCHOR_L, _ANCHOR_R, _CONTACT, _VJ = (
+    slice(0, 3),
+    slice(3, 6),
+    slice(6, 9),
+    slice(9, 12),
+    slice(12, 14),
+    slice(14, 44),
+)
+_ANCHORS = {"left": _ANCHOR_L, "right": _ANCHOR_R}
+STATE_SIZE = 44
+
+
+class StateEstimator(LeafSystem):
+    """Pelvis pose and velocity by leg odometry and the IMU; joints by the encoders.
+
+    Input ports: ``joint_positions`` (30) [rad], ``joint_velocities`` (30) [rad/s] (both
+    actuator order), ``imu_angular_velocity`` (3, in P) [rad/s],
+    ``imu_linear_acceleration`` (3, specific force in P) [m/s^2], ``imu_orientation``
+    (4, quaternion wxyz of R_WP), ``foot_wrenches`` (12: per foot [torque; force] about So
+    in S) [N m, N].
+
+    Output port: ``estimated_state`` (nq + nv), the plant state's layout [m, rad, m/s,
+    rad/s], from the discrete state (no direct feedthrough).
+
+    Discrete state (44): p_WP (3) [m], v_WP (3) [m/s], the two sole anchors (3 + 3) [m],
+    contact flags (2), filtered joint velocities (30) [rad/s].
+    """
+
+    def __init__(
+        self,
+        plant: MultibodyPlant,
+        model: AtlasModel,
+        config: SensorsConfig,
+        time_step: float,
+        x0: np.ndarray,
+    ):
+        super().__init__()
+        self._plant, self._model, self._dt = plant, model, float(time_step)
+        self._context = plant.CreateDefaultContext()  # scratch: set each update
+        self._nq, self._nv = plant.num_positions(), plant.num_velocities()
+        self._qi, self._vi = model.q_index, model.v_index
+        self._soles = {s: model.sole_frame(plant, s) for s in SIDES}
+        self._contact_force = config.contact_force
+        wc_dt = self._dt * config.velocity_cutoff
+        self._alpha_v = wc_dt / (1.0 + wc_dt)  # first-order low-pass, discretised
+        self._k_fuse = min(1.0, self._dt * config.imu_fusion)
+        self._x0 = np.array(x0, dtype=float)
+        n = len(model.joint_names)
+        self._ports = {
+            name: self.DeclareVectorInputPort(name, size)
+            for name, size in (
+                ("joint_positions", n),
+                ("joint_velocities", n),
+                ("imu_angular_velocity", 3),
+                ("imu_linear_acceleration", 3),
+                ("imu_orientation", 4),
+                ("foot_wrenches", 12),
+            )
+        }
+        self._state = self.DeclareDiscreteState(self._initial_state(self._x0))
+        # The output starts at x0 (other systems' initialization events read it).
+        self._estimate = self.DeclareDiscreteState(self._x0.copy())
+        self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
+        self.DeclareStateOutputPort("estimated_state", self._estimate)
+
+    def _initial_state(self, x0: np.ndarray) -> np.ndarray:
+        s = np.zeros(STATE_SIZE)
+        s[_P] = x0[4:7]
+        s[_VJ] = x0[self._nq + self._vi]
+        return s
+
+    def set_start(self, context, x0: np.ndarray) -> None:
+        """The robot's known start state (plant layout) in a (estimator) context."""
+        x0 = np.asarray(x0, dtype=float)
+        context.SetDiscreteState(int(self._state), self._initial_state(x0))
+        context.SetDiscreteState(int(self._estimate), x0)
+
+    def _initialize(self, context, discrete_state):
+        s = context.get_discrete_state(self._state).get_value().copy()
+        start = context.get_discrete_state(self._estimate).get_value()
+        self._odometry(context, s, first=True)
+        discrete_state.get_mutable_vector(self._state).SetFromVector(s)
+        discrete_state.get_mutable_vector(self._estimate).SetFromVector(start)
+        return EventStatus.Succeeded()
+
+    def _update(self, context, discrete_state):
+        s = context.get_discrete_state(self._state).get_value().copy()
+        x = self._odometry(context, s, first=False)
+        discrete_state.get_mutable_vector(self._state).SetFromVector(s)
+        discrete_state.get_mutable_vector(self._estimate).SetFromVector(x)
+        return EventStatus.Succeeded()
+
+    def _odometry(self, context, s: np.ndarray, first: bool) -> np.ndarray:
+        """Advances the estimator's state ``s`` by one step (in place); returns the
+        estimated plant state."""
+        plant, ctx, ports = self._plant, self._context, self._ports
+        q_j = ports["joint_positions"].Eval(context)
+        v_meas = ports["joint_velocities"].Eval(context)
+        s[_VJ] = v_meas if first else s[_VJ] + self._alpha_v * (v_meas - s[_VJ])
+        quaternion = ports["imu_orientation"].Eval(context)
+        R_WP = RotationMatrix(Quaternion(quaternion / np.linalg.norm(quaternion)))
+        w_W = R_WP.matrix() @ ports["imu_angular_velocity"].Eval(context)
+        a_W = R_WP.matrix() @ ports["imu_linear_acceleration"].Eval(context) + GRAVITY_W
+        wrenches = ports["foot_wrenches"].Eval(context)
+
+        # FK with the pelvis at the origin, oriented R_WP, moving with w_W only: the
+        # soles' positions and velocities relative to the pelvis, in W.
+        x = np.zeros(self._nq + self._nv)
+        x[:4] = R_WP.ToQuaternion().wxyz()
+        x[self._qi] = q_j
+        x[self._nq : self._nq + 3] = w_W
+        x[self._nq + self._vi] = s[_VJ]
+        plant.SetPositionsAndVelocities(ctx, x)
+        p_rel, v_rel, weight = {}, {}, {}
+        for i, side in enumerate(SIDES):
+            fz = wrenches[6 * i + 5]
+            standing = fz > self._contact_force
+            p_rel[side] = self._soles[side].CalcPoseInWorld(ctx).translation()
+            if standing:
+                v_rel[side] = self._soles[side].CalcSpatialVelocityInWorld(ctx).translational()
+                weight[side] = fz
+                if s[12 + i] < 0.5 or first:  # touched down: anchor it where it is now
+                    s[_ANCHORS[side]] = s[_P] + p_rel[side]
+            s[12 + i] = 1.0 if standing else 0.0
+
+        v_pred = s[_V] + self._dt * a_W
+        if weight:
+            total = sum(weight.values())
+            p_odo = sum(w * (s[_ANCHORS[k]] - p_rel[k]) for k, w in weight.items()) / total
+            v_odo = sum(w * -v_rel[k] for k, w in weight.items()) / total
+            s[_V] = v_pred + self._k_fuse * (v_odo - v_pred)
+            s[_P] = p_odo
+        else:  # no foot on the ground: the IMU alone
+            s[_V] = v_pred
+            s[_P] = s[_P] + self._dt * s[_V]
+        if first:
+            s[_V] = 0.0
+        x[4:7] = s[_P]
+        x[self._nq + 3 : self._nq + 6] = s[_V]
+        return x
+
+    def estimate_pose(self, context) -> RigidTransform:
+        """X_WP of the current estimate in a (estimator) context."""
+        x = context.get_discrete_state(self._estimate).get_value()
+        q = x[:4] / np.linalg.norm(x[:4])
+        return RigidTransform(Quaternion(q), x[4:7])
