@@ -33,9 +33,11 @@ def _simulator(station, seed: int) -> Simulator:
 
 
 def _reset(station, simulator, seed: int) -> None:
+    """The simulator re-initialised on a new default context (reusing the old context
+    object would keep the discrete plant's last-step accelerations on its output port,
+    which the IMU reads)."""
+    simulator.reset_context(station.diagram.CreateDefaultContext())
     context = simulator.get_mutable_context()
-    station.diagram.SetDefaultContext(context)
-    context.SetTime(0.0)
     plant_context = station.plant.GetMyMutableContextFromRoot(context)
     station.plant.SetPositions(plant_context, station.q_nominal)
     planner = station.targets.GetSubsystemByName("planner")
