@@ -27,6 +27,7 @@ RANKS = {
     "plots": 7,
     "traces": 7,
     "compare": 7,
+    "sweep": 7,
 }
 
 

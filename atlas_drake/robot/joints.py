@@ -18,3 +18,15 @@ GAIN_GROUP_MEMBERS = {
 }
 #: The six joints of each leg, hip to ankle.
 LEG_JOINT_SUFFIXES = ("hpz", "hpx", "hpy", "kny", "aky", "akx")
+
+#: Link groups of ``model_error.mass_scale``, by link name.
+LINK_GROUPS = {
+    "torso": ("pelvis", "ltorso", "mtorso", "utorso"),
+    "head": ("head",),
+    "arms": tuple(
+        f"{p}_{n}" for p in "lr" for n in ("clav", "scap", "uarm", "larm", "ufarm", "lfarm", "hand")
+    ),
+    "legs": tuple(
+        f"{p}_{n}" for p in "lr" for n in ("uglut", "lglut", "uleg", "lleg", "talus", "foot")
+    ),
+}

@@ -15,17 +15,24 @@ Conventions used throughout the package:
 """
 
 from dataclasses import dataclass, field
+from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 from atlas_drake_models import ATLAS_PACKAGE_DIR
-from pydrake.geometry import Box
+from pydrake.geometry import Box, Sphere
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
-from pydrake.multibody.tree import FixedOffsetFrame, ModelInstanceIndex
+from pydrake.multibody.tree import FixedOffsetFrame, ModelInstanceIndex, SpatialInertia
 
 from atlas_drake.robot.contact import SIDE_PREFIX, SIDES, SOLE, SOLE_PRELOAD_DEPTH, SoleGeometry
-from atlas_drake.robot.joints import GAIN_GROUP_MEMBERS, JOINT_GROUPS, LEG_JOINT_SUFFIXES
+from atlas_drake.robot.joints import (
+    GAIN_GROUP_MEMBERS,
+    JOINT_GROUPS,
+    LEG_JOINT_SUFFIXES,
+    LINK_GROUPS,
+)
 
 
 @dataclass
@@ -118,6 +125,7 @@ def add_atlas(
     static_friction: float = 1.0,
     dynamic_friction: float = 1.0,
     with_ground: bool = True,
+    mass_scale: dict | None = None,
 ) -> AtlasModel:
     """Adds Atlas (floating at the pelvis) and, optionally, the ground to ``plant``.
 
@@ -125,12 +133,18 @@ def add_atlas(
     any URDF with the same joint and link names (for example Drake's
     ``package://drake_models/atlas/atlas_convex_hull.urdf`` when online). The ground
     is the box of ``GROUND_SIZE`` under z = 0 with the given Coulomb friction. Adds the sole frames.
-    Must be called before ``plant.Finalize()``.
+    ``mass_scale`` (link group of ``LINK_GROUPS`` -> factor) scales the mass and the
+    rotational inertia of those links (their centres of mass stay). Must be called before
+    ``plant.Finalize()``.
     """
     parser = Parser(plant)
     parser.package_map().Add("atlas_drake_models", str(ATLAS_PACKAGE_DIR))
     try:
-        (instance,) = parser.AddModelsFromUrl(model_url)
+        if mass_scale and any(k != 1.0 for k in mass_scale.values()):
+            text = Path(parser.package_map().ResolveUrl(model_url)).read_text()
+            (instance,) = parser.AddModelsFromString(scaled_masses(text, mass_scale), "urdf")
+        else:
+            (instance,) = parser.AddModelsFromUrl(model_url)
     except Exception as e:
         raise ValueError(
             f"cannot load Atlas from {model_url}: {' '.join(str(e).split())}"
@@ -149,6 +163,36 @@ def add_atlas(
     if with_ground:
         add_ground(plant, static_friction, dynamic_friction)
     return model
+
+
+def scaled_masses(urdf: str, mass_scale: dict) -> str:
+    """URDF text with each link group's masses and inertias scaled (``add_atlas``)."""
+    root = ElementTree.fromstring(urdf)
+    factor = {link: k for group, k in mass_scale.items() for link in LINK_GROUPS[group]}
+    for link in root.iter("link"):
+        k = factor.get(link.get("name"), 1.0)
+        inertial = link.find("inertial")
+        if k == 1.0 or inertial is None:
+            continue
+        mass = inertial.find("mass")
+        mass.set("value", repr(k * float(mass.get("value"))))
+        inertia = inertial.find("inertia")
+        for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+            inertia.set(key, repr(k * float(inertia.get(key))))
+    return ElementTree.tostring(root, encoding="unicode")
+
+
+def add_payload(plant: MultibodyPlant, model: AtlasModel, mass: float, p_TL) -> None:
+    """Welds a payload (a 0.1 m sphere of ``mass`` [kg]) to the upper torso T at p_TL [m].
+    Before ``plant.Finalize()``."""
+    torso = plant.GetBodyByName("utorso", model.instance)
+    inertia = SpatialInertia.SolidSphereWithMass(mass, 0.1)
+    payload = plant.AddRigidBody("payload", model.instance, inertia)
+    plant.WeldFrames(torso.body_frame(), payload.body_frame(), RigidTransform(np.asarray(p_TL)))
+    if plant.geometry_source_is_registered():
+        plant.RegisterVisualGeometry(
+            payload, RigidTransform(), Sphere(0.1), "payload", [0.8, 0.5, 0.1, 1.0]
+        )
 
 
 #: The ground is a box this large whose top face is z = 0 [m] (a box rather than a

@@ -29,6 +29,7 @@ from pydrake.visualization import VisualizationConfig
 
 from atlas_drake.control.config import ControllerConfig
 from atlas_drake.planning.config import GaitConfig, LoadTransferConfig
+from atlas_drake.robot.joints import LINK_GROUPS
 from atlas_drake.safety.config import SafetyConfig
 from atlas_drake.sensing.config import SensorsConfig
 from atlas_drake.validation import Range, ScenarioError, check, check_ranges, check_value, positive
@@ -56,6 +57,45 @@ class StandConfig:
         return self
 
 
+def _unit_scales() -> dict[str, float]:
+    return {group: 1.0 for group in LINK_GROUPS}
+
+
+@dataclass
+class ModelErrorConfig:
+    """How the simulated robot differs from the model its controller, planner, safety
+    system and estimator use (they keep the nominal model, a MultibodyPlant of their own).
+    The ground's friction is ``Scenario.ground_static_friction`` / ``_dynamic_friction``
+    (the controller assumes ``controller.friction_pyramid_mu`` whatever it is)."""
+
+    payload_mass: float = 0.0  # a payload welded to the upper torso [kg] (0: none)
+    payload_offset: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.3])  # in utorso [m]
+    # Mass (and inertia) factor per link group: torso, head, arms, legs [-].
+    mass_scale: dict[str, float] = field(default_factory=_unit_scales)
+
+    RANGES: ClassVar[dict] = {"payload_mass": Range(0.0, 200.0, "kg")}
+
+    @property
+    def nominal(self) -> bool:
+        """True when the simulated robot is the model."""
+        return self.payload_mass == 0.0 and all(k == 1.0 for k in self.mass_scale.values())
+
+    def validate(self, section: str = "model_error") -> "ModelErrorConfig":
+        """Raise ScenarioError on a value that cannot be used; return self."""
+        check_ranges(section, self)
+        check(len(self.payload_offset) == 3, f"{section}.payload_offset needs 3 numbers [m]")
+        for i, v in enumerate(self.payload_offset):
+            check_value(f"{section}.payload_offset[{i}]", v, Range(-1.0, 1.0, "m"))
+        unknown = set(self.mass_scale) - set(LINK_GROUPS)
+        check(
+            not unknown,
+            f"{section}.mass_scale: unknown groups {sorted(unknown)}, known {sorted(LINK_GROUPS)}",
+        )
+        for group, k in self.mass_scale.items():
+            check_value(f"{section}.mass_scale.{group}", k, Range(0.2, 5.0))
+        return self
+
+
 @dataclass
 class Scenario:
     """Everything a simulation of Atlas needs."""
@@ -77,6 +117,7 @@ class Scenario:
     ground_static_friction: float = 1.0  # Coulomb static friction, sole on ground [-]
     ground_dynamic_friction: float = 1.0  # Coulomb dynamic friction [-]
     sensors: SensorsConfig = field(default_factory=SensorsConfig)  # instruments, estimator
+    model_error: ModelErrorConfig = field(default_factory=ModelErrorConfig)  # the world only
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     stand: StandConfig = field(default_factory=StandConfig)
     load_transfer: LoadTransferConfig = field(default_factory=LoadTransferConfig)
@@ -124,6 +165,7 @@ class Scenario:
         )
         check_model_url(self.model_url)
         self.sensors.validate()
+        self.model_error.validate()
         self.controller.validate()
         self.stand.validate()
         self.load_transfer.validate()

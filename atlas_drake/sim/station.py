@@ -29,7 +29,7 @@ from pydrake.visualization import ApplyVisualizationConfig
 
 from atlas_drake.control.computed_torque import ComputedTorqueController
 from atlas_drake.robot.contact import SupportMode
-from atlas_drake.robot.model import AtlasModel, add_atlas, nominal_posture
+from atlas_drake.robot.model import AtlasModel, add_atlas, add_payload, nominal_posture
 from atlas_drake.sensing.estimator import StateEstimator
 from atlas_drake.sensing.sensors import TrueFootForces, add_sensors
 from atlas_drake.sim.scenario import Scenario
@@ -39,13 +39,14 @@ _CONTROLLER_TARGET_PORTS = ("desired_state", "desired_acceleration", "support_mo
 
 @dataclass
 class Parts:
-    """What a target factory gets: the finalized plant and what belongs to it."""
+    """What a target factory gets: the robot's model and what belongs to it."""
 
-    plant: MultibodyPlant
+    plant: MultibodyPlant  # the robot's own (nominal) model: for the systems' kinematics
     scene_graph: SceneGraph
     model: AtlasModel
     q_nominal: np.ndarray  # plant positions of the nominal standing posture
     scenario: Scenario
+    world_plant: MultibodyPlant  # the simulated plant (its geometry ids, its contacts)
 
 
 #: A callable that builds the target source once the plant exists.
@@ -57,7 +58,8 @@ class Station:
     """A built diagram and the handles callers need."""
 
     diagram: Diagram
-    plant: MultibodyPlant
+    plant: MultibodyPlant  # the simulated plant
+    control_plant: MultibodyPlant  # the robot's own model (the same plant when nominal)
     model: AtlasModel
     controller: ComputedTorqueController
     targets: System
@@ -85,30 +87,43 @@ def build_station(
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
     plant.set_name("plant")
+    error = scenario.model_error
     model = add_atlas(
         plant,
         scenario.model_url,
         scenario.ground_static_friction,
         scenario.ground_dynamic_friction,
+        mass_scale=error.mass_scale,
     )
+    if error.payload_mass > 0.0:
+        add_payload(plant, model, error.payload_mass, error.payload_offset)
     plant.Finalize()
     model.finalize(plant)
-    q_nominal = nominal_posture(plant, model, scenario.stand)
+    # The robot's own model: the same plant when the world is the model, else a plant of
+    # its own with the nominal robot (no payload, no mass error, no ground).
+    control_plant = plant
+    if not error.nominal:
+        control_plant = MultibodyPlant(scenario.plant_config.time_step)
+        add_atlas(control_plant, scenario.model_url, with_ground=False)
+        control_plant.Finalize()
+    q_nominal = nominal_posture(control_plant, model, scenario.stand)
 
     controller = builder.AddNamedSystem(
         "controller",
-        ComputedTorqueController(plant, model, scenario.controller, q_nominal),
+        ComputedTorqueController(control_plant, model, scenario.controller, q_nominal),
     )
     if targets is None:
         source = builder.AddNamedSystem("targets", _hold_posture(model, q_nominal))
     else:
-        source = targets(Parts(plant, scene_graph, model, q_nominal, scenario))
+        source = targets(Parts(control_plant, scene_graph, model, q_nominal, scenario, plant))
         if source.get_name() == "":
             source.set_name("targets")
         builder.AddSystem(source)
 
     state = plant.get_state_output_port(model.instance)
-    estimated, foot_forces, estimator = _add_sensing(builder, plant, model, q_nominal, scenario)
+    estimated, foot_forces, estimator = _add_sensing(
+        builder, plant, control_plant, model, q_nominal, scenario
+    )
     builder.Connect(estimated, controller.GetInputPort("estimated_state"))
     builder.Connect(source.GetOutputPort("desired_state"), controller.GetInputPort("desired_state"))
     builder.Connect(source.GetOutputPort("support_mode"), controller.GetInputPort("support_mode"))
@@ -157,6 +172,7 @@ def build_station(
     return Station(
         diagram=diagram,
         plant=plant,
+        control_plant=control_plant,
         model=model,
         controller=controller,
         targets=source,
@@ -169,7 +185,7 @@ def build_station(
     )
 
 
-def _add_sensing(builder, plant, model, q_nominal, scenario: Scenario):
+def _add_sensing(builder, plant, control_plant, model, q_nominal, scenario: Scenario):
     """(the estimated-state port, the foot-normal-forces port, the estimator or None).
 
     ``sensors: {mode: perfect}``: the plant's state and the exact contact forces.
@@ -189,7 +205,9 @@ def _add_sensing(builder, plant, model, q_nominal, scenario: Scenario):
     dt = scenario.plant_config.time_step
     instruments = add_sensors(builder, plant, model, config, dt)
     x0 = np.concatenate([q_nominal, np.zeros(plant.num_velocities())])
-    estimator = builder.AddNamedSystem("estimator", StateEstimator(plant, model, config, dt, x0))
+    estimator = builder.AddNamedSystem(
+        "estimator", StateEstimator(control_plant, model, config, dt, x0)
+    )
     for i in range(estimator.num_input_ports()):
         name = estimator.get_input_port(i).get_name()
         builder.Connect(instruments.GetOutputPort(name), estimator.get_input_port(i))

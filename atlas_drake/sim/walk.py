@@ -142,7 +142,6 @@ def walk(
         station.visualizer.PublishRecording()
         files["replay"] = folder / "replay.html"
         files["replay"].write_text(station.meshcat.StaticHtml())
-    files["summary"].write_text(json.dumps(summary, indent=2))
     if interrupted:
         status = 130
     elif summary["fell"]:
@@ -151,6 +150,8 @@ def walk(
         status = 0
     else:
         status = 1
+    summary["exit_status"] = status
+    files["summary"].write_text(json.dumps(summary, indent=2))
     return WalkResult(summary, trace, status, station, files)
 
 

@@ -42,7 +42,7 @@ def walk_targets(agents: dict, rng: np.random.Generator) -> TargetFactory:
                 parts.plant,
                 parts.model,
                 safety_config,
-                non_sole_geometry_ids(parts.plant, parts.scene_graph, parts.model),
+                non_sole_geometry_ids(parts.world_plant, parts.scene_graph, parts.model),
             ),
         )
         smoother = builder.AddNamedSystem(

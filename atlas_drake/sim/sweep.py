@@ -1,0 +1,228 @@
+"""A robustness campaign: one walk per case of a grid of scenario variations, on Dask.
+
+A spec (YAML)::
+
+    base:                         # scenario overrides shared by every case
+      gait: {steps: 1}
+    axes:                         # name -> values; the sweep runs their product
+      random_seed: [0, 1]
+      sensors.noise_scale: [1, 3]
+      push.impulse: [0, 25]       # push.*: a 0.1 s push on the utorso (see push_yaml)
+    cases:                        # optional: these cases instead of the product
+      - {random_seed: 0, sensors.noise_scale: 3}
+    plots: false                  # per-case figures (default off)
+    replay: false                 # per-case replay.html (default off)
+
+An axis is a scenario field's dotted path (typed through the scenario schema, like
+``--set``), or one of ``push.impulse`` [N s], ``push.direction`` [deg, 0 = forward,
+90 = left], ``push.time`` [s], ``push.duration`` [s], ``push.body``, which make a push.
+
+Each case is a run folder ``cases/<case id>/`` holding its ``scenario.yaml`` (the whole
+scenario: ``python -m atlas_drake.run --scenario`` reruns it alone) and what a walk
+writes. A case whose folder has a ``summary.json`` is finished: a rerun skips it.
+"""
+
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from atlas_drake.sim.scenario import (
+    Scenario,
+    ScenarioError,
+    dump_scenario,
+    load_scenario,
+)
+
+#: The figures of a case's row (from its summary), after its axis values.
+RESULT_FIELDS = (
+    "steps_requested",
+    "steps_completed",
+    "fell",
+    "distance_m",
+    "min_support_margin_m",
+    "max_joint_tracking_error_deg",
+    "sim_time_s",
+    "wall_time_s",
+    "end_reason",
+)
+PUSH_AXES = ("push.impulse", "push.direction", "push.time", "push.duration", "push.body")
+PUSH_DEFAULTS = {"impulse": 0.0, "direction": 0.0, "time": 1.0, "duration": 0.1, "body": "utorso"}
+
+
+class SweepError(ValueError):
+    """A spec that cannot be run; the message is one line."""
+
+
+@dataclass
+class Spec:
+    """A parsed sweep spec (see the module docstring)."""
+
+    base: dict = field(default_factory=dict)
+    axes: dict = field(default_factory=dict)  # name -> list of values
+    cases: list = field(default_factory=list)  # explicit cases (dicts), or empty
+    plots: bool = False
+    replay: bool = False
+
+    def expand(self) -> list[dict]:
+        """The cases: the explicit ones, or the product of the axes, in order."""
+        if self.cases:
+            return [dict(c) for c in self.cases]
+        names = list(self.axes)
+        return [
+            dict(zip(names, values, strict=True))
+            for values in itertools.product(*(self.axes[n] for n in names))
+        ]
+
+
+def load_spec(path: str | Path) -> Spec:
+    """Reads and checks a spec; SweepError (one line) when it cannot run."""
+    path = Path(path)
+    if not path.is_file():
+        raise SweepError(f"sweep spec not found: {path}")
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as e:
+        raise SweepError(f"{path}: bad YAML: {' '.join(str(e).split())}") from None
+    if not isinstance(data, dict):
+        raise SweepError(f"{path}: a spec is a mapping with base, axes and/or cases")
+    unknown = set(data) - {"base", "axes", "cases", "plots", "replay"}
+    if unknown:
+        raise SweepError(
+            f"{path}: unknown keys {sorted(unknown)} (base, axes, cases, plots, replay)"
+        )
+    spec = Spec(
+        base=data.get("base") or {},
+        axes=data.get("axes") or {},
+        cases=data.get("cases") or [],
+        plots=bool(data.get("plots", False)),
+        replay=bool(data.get("replay", False)),
+    )
+    for name, values in spec.axes.items():
+        if not isinstance(values, list) or not values:
+            raise SweepError(f"{path}: axis {name!r} needs a non-empty list of values")
+    if not spec.axes and not spec.cases:
+        raise SweepError(f"{path}: no axes and no cases: nothing to run")
+    for case in spec.expand():  # every case must make a valid scenario before any runs
+        try:
+            case_scenario(spec, case)
+        except ScenarioError as e:
+            raise SweepError(f"{path}: case {case}: {e}") from None
+    return spec
+
+
+def push_yaml(values: dict) -> str:
+    """YAML of the ``disturbances`` of a push case: a horizontal force of magnitude
+    impulse / duration [N] on the body, direction [deg] from +x toward +y, at ``time``."""
+    push = {**PUSH_DEFAULTS, **values}
+    if float(push["impulse"]) == 0.0:
+        return "disturbances: []"
+    angle = math.radians(float(push["direction"]))
+    force = float(push["impulse"]) / float(push["duration"])
+    entry = {
+        "time": float(push["time"]),
+        "duration": float(push["duration"]),
+        "body": str(push["body"]),
+        "force": [force * math.cos(angle), force * math.sin(angle), 0.0],
+    }
+    return yaml.safe_dump({"disturbances": [entry]}, default_flow_style=True)
+
+
+def case_scenario(spec: Spec, case: dict) -> Scenario:
+    """The scenario of a case: defaults, the spec's base, then the case's values."""
+    pushes = {k.split(".", 1)[1]: v for k, v in case.items() if k in PUSH_AXES}
+    other = [f"{k}={_yaml_value(v)}" for k, v in case.items() if k not in PUSH_AXES]
+    for key in case:
+        if key.startswith("push.") and key not in PUSH_AXES:
+            raise ScenarioError(f"unknown push axis {key!r} (one of {PUSH_AXES})")
+    texts = [yaml.safe_dump(spec.base, default_flow_style=True)] if spec.base else []
+    if pushes:
+        texts.append(push_yaml(pushes))
+    scenario = None
+    for text in texts:
+        scenario = load_scenario(data=text, defaults=scenario)
+    return load_scenario(defaults=scenario, assignments=other)
+
+
+def _yaml_value(value) -> str:
+    return yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
+
+
+def case_id(index: int, case: dict) -> str:
+    """A folder name for a case: its index and its values, e.g. ``003_random_seed-1``."""
+    parts = [f"{index:03d}"]
+    for k, v in case.items():
+        parts.append(f"{k.rsplit('.', 1)[-1]}-{v}")
+    text = "_".join(parts)
+    return "".join(c if c.isalnum() or c in "-_." else "-" for c in text)[:120]
+
+
+def run_case(scenario_yaml: str, folder: str, plots: bool = False, replay: bool = False) -> dict:
+    """One case, as ``python -m atlas_drake.run --scenario folder/scenario.yaml`` runs it
+    (the Dask task): returns its summary plus the walk's exit status."""
+    from atlas_drake.sim.walk import walk
+
+    scenario = load_scenario(data=scenario_yaml)
+    result = walk(scenario, Path(folder), replay=replay, plots=plots, progress=False)
+    return {**result.summary, "exit_status": result.exit_status}
+
+
+def result_row(case_index: int, case: dict, summary: dict) -> dict:
+    """A results row: the case, its axis values and its summary's figures."""
+    row = {"case": case_id(case_index, case), **case}
+    for name in RESULT_FIELDS:
+        row[name] = summary.get(name)
+    row["exit_status"] = summary.get("exit_status")
+    row["success"] = bool(
+        not summary.get("fell")
+        and summary.get("steps_completed") is not None
+        and summary.get("steps_completed") >= (summary.get("steps_requested") or 0)
+    )
+    return row
+
+
+def write_results(rows: list[dict], out: Path) -> tuple[Path, Path]:
+    """results.json and results.csv (a row a case) in ``out``."""
+    out = Path(out)
+    (out / "results.json").write_text(json.dumps({"rows": rows}, indent=1))
+    columns = []
+    for row in rows:
+        columns.extend(k for k in row if k not in columns)
+    lines = [",".join(columns)]
+    for row in rows:
+        cells = []
+        for c in columns:
+            v = row.get(c, "")
+            text = "" if v is None else str(v)
+            cells.append(f'"{text}"' if "," in text else text)
+        lines.append(",".join(cells))
+    (out / "results.csv").write_text("\n".join(lines) + "\n")
+    return out / "results.json", out / "results.csv"
+
+
+def prepare_cases(spec: Spec, out: Path) -> list[tuple[int, dict, Path, str]]:
+    """(index, case, folder, scenario YAML) of every case; writes each scenario.yaml."""
+    prepared = []
+    for i, case in enumerate(spec.expand()):
+        folder = Path(out) / "cases" / case_id(i, case)
+        folder.mkdir(parents=True, exist_ok=True)
+        text = dump_scenario(case_scenario(spec, case))
+        (folder / "scenario.yaml").write_text(text)
+        prepared.append((i, case, folder, text))
+    return prepared
+
+
+def finished_summary(folder: Path) -> dict | None:
+    """The summary of a finished case (its summary.json), or None."""
+    path = Path(folder) / "summary.json"
+    if not path.is_file():
+        return None
+    try:
+        summary = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+    summary.setdefault("exit_status", summary.get("exit_status"))
+    return summary

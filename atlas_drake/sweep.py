@@ -1,0 +1,123 @@
+"""A robustness campaign: one walk per case of a spec, on Dask distributed.
+
+    python -m atlas_drake.sweep SPEC.yaml --out DIR [--workers N] [--scheduler ADDRESS]
+
+runs the spec's cases (``atlas_drake.sim.sweep``: axes and their values, or listed
+cases, over a base scenario) on a LocalCluster of N worker processes (default: one per
+core), or on an existing cluster (``--scheduler tcp://HOST:8786``), and writes
+``DIR/cases/<case>/`` (a run folder each), ``DIR/results.csv``, ``DIR/results.json`` and
+the figures. A rerun skips the cases already finished.
+"""
+
+import os
+import sys
+import time
+from pathlib import Path
+
+from atlas_drake.analysis.sweep_plots import sweep_figures
+from atlas_drake.cli import OneLineParser, add_figure_options
+from atlas_drake.sim.sweep import (
+    SweepError,
+    finished_summary,
+    load_spec,
+    prepare_cases,
+    result_row,
+    run_case,
+    write_results,
+)
+
+
+def _progress(done: int, total: int, failures: int, start: float, quiet: bool) -> None:
+    if quiet:
+        return
+    elapsed = time.perf_counter() - start
+    left = f"{elapsed / done * (total - done):5.0f} s" if done else "    ?"
+    frac = done / max(total, 1)
+    bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
+    line = f"[{bar}] {done}/{total} cases, {failures} failed, {elapsed:5.0f} s, left {left}"
+    if sys.stderr.isatty():
+        print("\r" + line, end="" if done < total else "\n", file=sys.stderr, flush=True)
+    else:
+        print(line, file=sys.stderr, flush=True)
+
+
+def run_sweep(spec, out: Path, workers: int | None, scheduler: str | None, quiet: bool):
+    """Runs the unfinished cases; returns the rows of every case, in case order."""
+    from distributed import Client, LocalCluster, as_completed
+
+    prepared = prepare_cases(spec, out)
+    rows = {}
+    todo = []
+    for index, case, folder, text in prepared:
+        summary = finished_summary(folder)
+        if summary is None:
+            todo.append((index, case, folder, text))
+        else:
+            rows[index] = result_row(index, case, summary)
+    start = time.perf_counter()
+    failures = sum(not r["success"] for r in rows.values())
+    _progress(len(rows), len(prepared), failures, start, quiet)
+    if todo:
+        if scheduler:
+            client, cluster = Client(scheduler), None
+        else:
+            n = workers or os.cpu_count() or 1
+            cluster = LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
+            )
+            client = Client(cluster)
+        try:
+            futures = {
+                client.submit(
+                    run_case, text, str(folder), spec.plots, spec.replay, key=folder.name
+                ): (index, case)
+                for index, case, folder, text in todo
+            }
+            for future in as_completed(futures):
+                index, case = futures[future]
+                rows[index] = result_row(index, case, future.result())
+                failures += not rows[index]["success"]
+                _progress(len(rows), len(prepared), failures, start, quiet)
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    return [rows[i] for i in sorted(rows)]
+
+
+def main(argv=None) -> int:
+    parser = OneLineParser(prog="python -m atlas_drake.sweep", description=__doc__.split("\n\n")[0])
+    parser.add_argument("spec", type=Path, help="the sweep spec (YAML)")
+    parser.add_argument("--out", type=Path, required=True, help="the sweep's folder")
+    parser.add_argument("--workers", type=int, default=None, help="local worker processes")
+    parser.add_argument("--scheduler", default=None, help="an existing Dask scheduler address")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_figure_options(parser)
+    args = parser.parse_args(argv)
+    if args.workers is not None and args.workers < 1:
+        parser.error("--workers must be at least 1")
+    try:
+        spec = load_spec(args.spec)
+        args.out.mkdir(parents=True, exist_ok=True)
+    except SweepError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:
+        print(f"error: cannot write {args.out}: {e.strerror}", file=sys.stderr)
+        return 2
+    try:
+        rows = run_sweep(spec, args.out, args.workers, args.scheduler, args.quiet)
+    except KeyboardInterrupt:
+        print("interrupted: finished cases are kept; a rerun goes on", file=sys.stderr)
+        return 130
+    paths = write_results(rows, args.out)
+    axes = list(spec.axes) or sorted({k for c in spec.expand() for k in c})
+    for stem, figure in sweep_figures(rows, axes).items():
+        figure.savefig(args.out / f"{stem}.{args.format}", dpi=args.dpi)
+    ok = sum(r["success"] for r in rows)
+    print(f"{ok}/{len(rows)} cases walked all their steps; results: {paths[1]}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,91 @@
+"""The sweep: spec parsing and cases (no simulation), and one 1-step case that gives the
+same summary inside the sweep (on a Dask LocalCluster) as run alone."""
+
+import json
+
+import pytest
+
+from atlas_drake.sim.scenario import load_scenario
+from atlas_drake.sim.sweep import (
+    SweepError,
+    case_id,
+    case_scenario,
+    load_spec,
+    push_yaml,
+    write_results,
+)
+from atlas_drake.sim.walk import walk
+from atlas_drake.sweep import run_sweep
+
+TIMES = ("wall_time_s", "realtime_factor", "pretrain_wall_s", "controller_tick_us_median")
+
+
+def _spec(tmp_path, text):
+    path = tmp_path / "spec.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_the_product_of_the_axes(tmp_path):
+    text = "base: {gait: {steps: 1}}\naxes: {random_seed: [0, 1], gait.step_length: [0.1, 0.12]}"
+    spec = load_spec(_spec(tmp_path, text))
+    cases = spec.expand()
+    assert len(cases) == 4 and cases[1] == {"random_seed": 0, "gait.step_length": 0.12}
+    s = case_scenario(spec, cases[3])
+    assert (s.random_seed, s.gait.step_length, s.gait.steps) == (1, 0.12, 1)
+    assert case_id(3, cases[3]) == "003_random_seed-1_step_length-0.12"
+
+
+def test_listed_cases_replace_the_product(tmp_path):
+    spec = load_spec(_spec(tmp_path, "axes: {random_seed: [0, 1]}\ncases: [{random_seed: 5}]\n"))
+    assert spec.expand() == [{"random_seed": 5}]
+
+
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        ("axes: {gait.step_lenght: [0.1]}", "did you mean gait.step_length"),
+        ("axes: {random_seed: []}", "non-empty list"),
+        ("axis: {random_seed: [1]}", "unknown keys"),
+        ("base: {}", "nothing to run"),
+        ("axes: {push.strength: [1]}", "unknown push axis"),
+        ("axes: {random_seed: [-1]}", "random_seed must be in"),
+    ],
+)
+def test_bad_specs_are_one_line_errors(tmp_path, text, fragment):
+    with pytest.raises(SweepError) as e:
+        load_spec(_spec(tmp_path, text))
+    assert fragment in str(e.value) and "\n" not in str(e.value)
+
+
+def test_a_push_axis_makes_a_disturbance():
+    text = push_yaml({"impulse": 5.0, "direction": 90.0, "time": 2.0})
+    assert "disturbances" in text and "utorso" in text
+    assert push_yaml({"impulse": 0.0}) == "disturbances: []"
+
+
+def test_results_csv_and_json(tmp_path):
+    rows = [{"case": "000_a-1", "a": 1, "success": True, "end_reason": "x, y"}]
+    write_results(rows, tmp_path)
+    assert json.loads((tmp_path / "results.json").read_text())["rows"] == rows
+    lines = (tmp_path / "results.csv").read_text().splitlines()
+    assert lines[0] == "case,a,success,end_reason" and lines[1].endswith('"x, y"')
+
+
+def test_a_case_gives_the_same_summary_alone_and_in_the_sweep(tmp_path):
+    spec = load_spec(
+        _spec(tmp_path, "base: {gait: {steps: 1, pretrain: false}}\ncases: [{random_seed: 3}]\n")
+    )
+    out = tmp_path / "sweep"
+    (row,) = run_sweep(spec, out, workers=1, scheduler=None, quiet=True)
+    folder = out / "cases" / row["case"]
+    in_sweep = json.loads((folder / "summary.json").read_text())
+    scenario = load_scenario(folder / "scenario.yaml")
+    alone = walk(scenario, tmp_path / "alone", replay=False, plots=False, progress=False)
+    for key in in_sweep:
+        if key not in TIMES:
+            assert alone.summary[key] == in_sweep[key], key
+    assert (out / "cases" / row["case"] / "traces.npz").is_file()
+    # Resumable: the finished case is not run again.
+    (again,) = run_sweep(spec, out, workers=1, scheduler=None, quiet=True)
+    assert again == row
