@@ -651,6 +651,52 @@ def plot_returns(trace: Trace) -> Figure:
     return fig
 
 
+def _quaternion_angle_deg(qa: np.ndarray, qb: np.ndarray) -> np.ndarray:
+    """Angle [deg] of the rotation between unit quaternions (rows, w x y z)."""
+    qa = qa / np.linalg.norm(qa, axis=1, keepdims=True)
+    qb = qb / np.linalg.norm(qb, axis=1, keepdims=True)
+    dot = np.clip(np.abs(np.sum(qa * qb, axis=1)), 0.0, 1.0)
+    return np.degrees(2.0 * np.arccos(dot))
+
+
+def estimate_errors(trace: Trace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(times, pelvis position error (N, 3) [m], orientation error (N,) [deg]) of the
+    ``estimated_state`` against the true ``state``."""
+    _signal(trace, "estimated_state")
+    t, (x, xe) = trace.aligned("state", "estimated_state")
+    names = list(trace.signals["state"].names)
+    i = names.index("pelvis_x")
+    q = names.index("pelvis_qw")
+    return (
+        t,
+        xe[:, i : i + 3] - x[:, i : i + 3],
+        _quaternion_angle_deg(x[:, q : q + 4], xe[:, q : q + 4]),
+    )
+
+
+def plot_estimate(trace: Trace) -> Figure:
+    """The state estimator against the truth: pelvis position error per axis and its
+    orientation error over time (needs ``estimated_state``: noisy sensors)."""
+    t, dp, angle = estimate_errors(trace)
+    fig = _figure(figsize=(11, 6), layout="constrained")
+    ax_p, ax_r = fig.subplots(2, 1, sharex=True)
+    spans = _phase_spans_or_none(trace, "state_estimate.png")
+    for ax in (ax_p, ax_r):
+        _shade_phases(ax, spans)
+    for k, axis in enumerate("xyz"):
+        ax_p.plot(t, 100.0 * dp[:, k], lw=1.0, label=f"{axis} (final {100 * dp[-1, k]:+.2f} cm)")
+    ax_p.set_ylabel("estimate - truth [cm]")
+    ax_p.set_title(
+        f"Pelvis position: largest error {100 * np.linalg.norm(dp, axis=1).max():.2f} cm"
+    )
+    ax_p.legend(loc="upper left", fontsize="small")
+    ax_r.plot(t, angle, color="k", lw=1.0)
+    ax_r.set_ylabel("orientation error [deg]")
+    ax_r.set_title(f"Pelvis orientation: largest error {angle.max():.3f} deg")
+    _time_axis(ax_r, t)
+    return fig
+
+
 #: File name -> figure function, in the order ``save_all`` writes them.
 FIGURES = {
     "footprints.png": plot_footprints,
@@ -659,6 +705,7 @@ FIGURES = {
     "tracking_errors.png": plot_tracking,
     "torques.png": plot_torques,
     "agent_returns.png": plot_returns,
+    "state_estimate.png": plot_estimate,
 }
 
 
@@ -678,7 +725,8 @@ def save_all(trace: Trace, folder: str | Path, dpi: int = 110, fmt: str = "png")
         try:
             fig = plot(trace)
         except MissingTraceData as e:
-            warnings.warn(f"{file_name} skipped: {e}", stacklevel=2)
+            if not (plot is plot_estimate and "estimated_state" not in trace.signals):
+                warnings.warn(f"{file_name} skipped: {e}", stacklevel=2)  # (perfect sensing)
             continue
         except (KeyError, IndexError, TypeError, ValueError) as e:
             warnings.warn(

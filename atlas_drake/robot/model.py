@@ -14,9 +14,9 @@ Conventions used throughout the package:
   contact rectangle, on the sole plane, axes parallel to the foot frame.
 """
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from xml.etree import ElementTree
 
 import numpy as np
 from atlas_drake_models import ATLAS_PACKAGE_DIR
@@ -166,20 +166,30 @@ def add_atlas(
 
 
 def scaled_masses(urdf: str, mass_scale: dict) -> str:
-    """URDF text with each link group's masses and inertias scaled (``add_atlas``)."""
-    root = ElementTree.fromstring(urdf)
+    """URDF text with each link group's masses and inertias scaled (``add_atlas``).
+
+    Edits the numbers in place in the text (an XML round trip would rename the drake:
+    namespace's elements)."""
     factor = {link: k for group, k in mass_scale.items() for link in LINK_GROUPS[group]}
-    for link in root.iter("link"):
-        k = factor.get(link.get("name"), 1.0)
-        inertial = link.find("inertial")
-        if k == 1.0 or inertial is None:
-            continue
-        mass = inertial.find("mass")
-        mass.set("value", repr(k * float(mass.get("value"))))
-        inertia = inertial.find("inertia")
-        for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
-            inertia.set(key, repr(k * float(inertia.get(key))))
-    return ElementTree.tostring(root, encoding="unicode")
+
+    def scale_link(match):
+        k = factor.get(match.group(1), 1.0)
+        if k == 1.0:
+            return match.group(0)
+
+        def scale(number):
+            return f'{number.group(1)}="{k * float(number.group(2))!r}"'
+
+        body = re.sub(
+            r"<mass\s[^>]*>",
+            lambda m: re.sub(r'(value)="([^"]+)"', scale, m.group(0)),
+            match.group(0),
+        )
+        return re.sub(
+            r"<inertia\s[^>]*>", lambda m: re.sub(r'(i[xyz]{2})="([^"]+)"', scale, m.group(0)), body
+        )
+
+    return re.sub(r'<link name="([^"]+)".*?</link>', scale_link, urdf, flags=re.DOTALL)
 
 
 def add_payload(plant: MultibodyPlant, model: AtlasModel, mass: float, p_TL) -> None:
