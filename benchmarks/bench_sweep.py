@@ -1,0 +1,60 @@
+"""Benchmark of the sweep: the same 8 one-step cases on 1 and on 2 Dask workers.
+
+Runs ``atlas_drake.sweep.run_sweep`` twice in this run (fresh folders each): one
+LocalCluster worker, then two; reports both wall times, their ratio
+(``speedup_2_over_1``, target >= 1.8 on a 2-core machine) and whether the two sweeps'
+results are identical (every row, wall times aside).
+
+Usage: ``python benchmarks/bench_sweep.py [--json] [--cases 8]``.
+"""
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from atlas_drake.sim.sweep import load_spec  # noqa: E402
+from atlas_drake.sweep import run_sweep  # noqa: E402
+
+TIMES = ("wall_time_s",)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--json", action="store_true")
+    parser.add_argument("--cases", type=int, default=8)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        spec_path = Path(tmp) / "spec.yaml"
+        seeds = list(range(args.cases))
+        spec_path.write_text(f"base: {{gait: {{steps: 1}}}}\naxes: {{random_seed: {seeds}}}\n")
+        spec = load_spec(spec_path)
+        walls, results = {}, {}
+        for workers in (1, 2):
+            start = time.perf_counter()
+            rows = run_sweep(spec, Path(tmp) / f"w{workers}", workers, None, quiet=True)
+            walls[workers] = time.perf_counter() - start
+            results[workers] = [{k: v for k, v in r.items() if k not in TIMES} for r in rows]
+    report = {
+        "cases": args.cases,
+        "wall_1_worker_s": round(walls[1], 2),
+        "wall_2_workers_s": round(walls[2], 2),
+        "speedup_2_over_1": round(walls[1] / walls[2], 3),
+        "identical_results": results[1] == results[2],
+        "successes": sum(r["success"] for r in results[1]),
+    }
+    if args.json:
+        print(json.dumps(report))
+    else:
+        for k, v in report.items():
+            print(f"{k}: {v}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
