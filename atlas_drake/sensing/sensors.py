@@ -61,28 +61,45 @@ def rotation_from_vector(theta: np.ndarray) -> RotationMatrix:
     return RotationMatrix(AngleAxis(angle, theta / angle))
 
 
-def sole_wrench_S(plant, plant_context, contact_results, foot, X_WS: RigidTransform):
-    """The ground's wrench on a foot about So, in S: [torque (3) N m; force (3) N].
+def sole_wrenches_S(plant, contact_results, feet: dict, X_WS: dict) -> dict:
+    """side -> the ground's wrench on that foot about So, in S: [torque (3) N m;
+    force (3) N].
 
-    Sums the point contacts between the foot and the world (``contact_force()`` acts on
-    body B: the reaction on A is its negative).
+    Sums the point contacts between each foot (``feet``: side -> body index) and the world
+    (``contact_force()`` acts on body B: the reaction on A is its negative).
     """
     world = plant.world_body().index()
-    tau_W, f_W = np.zeros(3), np.zeros(3)
-    p_WSo = X_WS.translation()
+    side_of = {index: side for side, index in feet.items()}
+    points = {side: [] for side in feet}
+    forces = {side: [] for side in feet}
     for i in range(contact_results.num_point_pair_contacts()):
         info = contact_results.point_pair_contact_info(i)
         a, b = info.bodyA_index(), info.bodyB_index()
-        if a == foot and b == world:
-            f = -info.contact_force()
-        elif b == foot and a == world:
-            f = info.contact_force()
+        if a in side_of and b == world:
+            side, sign = side_of[a], -1.0
+        elif b in side_of and a == world:
+            side, sign = side_of[b], 1.0
         else:
             continue
-        f_W += f
-        tau_W += np.cross(info.contact_point() - p_WSo, f)
-    R_SW = X_WS.rotation().matrix().T
-    return np.concatenate([R_SW @ tau_W, R_SW @ f_W])
+        points[side].append(info.contact_point())
+        forces[side].append(sign * info.contact_force())
+    out = {}
+    for side in feet:
+        R_SW = X_WS[side].rotation().matrix().T
+        if not forces[side]:
+            out[side] = np.zeros(6)
+            continue
+        f = np.array(forces[side])
+        r = np.array(points[side]) - X_WS[side].translation()
+        tau_W = np.array(  # sum of r x f, written out (np.cross costs more at this size)
+            [
+                np.dot(r[:, 1], f[:, 2]) - np.dot(r[:, 2], f[:, 1]),
+                np.dot(r[:, 2], f[:, 0]) - np.dot(r[:, 0], f[:, 2]),
+                np.dot(r[:, 0], f[:, 1]) - np.dot(r[:, 1], f[:, 0]),
+            ]
+        )
+        out[side] = np.concatenate([R_SW @ tau_W, R_SW @ f.sum(axis=0)])
+    return out
 
 
 class Instruments(LeafSystem):
@@ -192,11 +209,12 @@ class Instruments(LeafSystem):
         R_WP = plant.EvalBodyPoseInWorld(ctx, self._pelvis).rotation()
         attitude = (rotation_from_vector(error) @ R_WP).ToQuaternion().wxyz()
         results = self._contact_port.Eval(context)
+        X_WS = {side: self._soles[side].CalcPoseInWorld(ctx) for side in SIDES}
+        true = sole_wrenches_S(plant, results, self._feet, X_WS)
         wrenches = []
         n = noise[_SLICES["wrench"]]
         for i, side in enumerate(SIDES):
-            X_WS = self._soles[side].CalcPoseInWorld(ctx)
-            F = sole_wrench_S(plant, ctx, results, self._feet[side], X_WS)
+            F = true[side]
             F[:3] += sigma["torque"] * n[6 * i : 6 * i + 3]
             F[3:] += sigma["force"] * n[6 * i + 3 : 6 * i + 6]
             wrenches.append(F)
