@@ -98,6 +98,9 @@ class ComputedTorqueController(LeafSystem):
       fit residual, overall feasibility, solver used and clamp count.
     """
 
+    #: Names of the ``diagnostics`` entries (callers label the trace with them).
+    diagnostic_names = DIAGNOSTIC_NAMES
+
     def __init__(
         self,
         plant: MultibodyPlant,

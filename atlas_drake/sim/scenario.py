@@ -32,6 +32,7 @@ from atlas_drake.planning.config import GaitConfig, LoadTransferConfig
 from atlas_drake.robot.joints import LINK_GROUPS
 from atlas_drake.safety.config import SafetyConfig
 from atlas_drake.sensing.config import SensorsConfig
+from atlas_drake.sim.disturbances import Disturbance
 from atlas_drake.validation import Range, ScenarioError, check, check_ranges, check_value, positive
 
 __all__ = ["Scenario", "ScenarioError", "StandConfig", "load_scenario", "dump_scenario"]
@@ -123,6 +124,7 @@ class Scenario:
     load_transfer: LoadTransferConfig = field(default_factory=LoadTransferConfig)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     gait: GaitConfig = field(default_factory=GaitConfig)
+    disturbances: list[Disturbance] = field(default_factory=list)  # pushes (sim.disturbances)
     stand_duration: float = 10.0  # length of a standing simulation [s]
     publish_period: float = 0.01  # logging period of the traces [s]
     # Meshcat (Drake's ``ApplyVisualizationConfig``): the illustration geometry recorded
@@ -171,6 +173,8 @@ class Scenario:
         self.load_transfer.validate()
         self.safety.validate()
         self.gait.validate()
+        for i, disturbance in enumerate(self.disturbances):
+            disturbance.validate(f"disturbances[{i}]")
         step = self.plant_config.time_step
         check(
             self.gait.planner_period >= step - 1e-12,

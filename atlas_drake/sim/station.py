@@ -28,11 +28,14 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Ve
 from pydrake.visualization import ApplyVisualizationConfig
 
 from atlas_drake.control.computed_torque import ComputedTorqueController
+from atlas_drake.control.config import ControllerConfig
+from atlas_drake.control.whole_body_qp import WholeBodyQpController
 from atlas_drake.robot.contact import SupportMode
 from atlas_drake.robot.model import AtlasModel, add_atlas, add_payload, nominal_posture
 from atlas_drake.sensing.estimator import StateEstimator
 from atlas_drake.sensing.sensors import TrueFootForces, add_sensors
-from atlas_drake.sim.scenario import Scenario
+from atlas_drake.sim.disturbances import DisturbanceSource, check_bodies
+from atlas_drake.sim.scenario import Scenario, ScenarioError
 
 _CONTROLLER_TARGET_PORTS = ("desired_state", "desired_acceleration", "support_mode")
 
@@ -61,7 +64,7 @@ class Station:
     plant: MultibodyPlant  # the simulated plant
     control_plant: MultibodyPlant  # the robot's own model (the same plant when nominal)
     model: AtlasModel
-    controller: ComputedTorqueController
+    controller: System  # WholeBodyQpController or ComputedTorqueController (by mode)
     targets: System
     q_nominal: np.ndarray  # plant positions of the nominal standing posture
     loggers: dict = field(default_factory=dict)  # name -> VectorLogSink
@@ -75,6 +78,19 @@ class Station:
         sink: VectorLogSink = self.loggers[name]
         log = sink.FindLog(context)
         return log.sample_times().copy(), log.data().T.copy()
+
+
+def make_controller(
+    plant: MultibodyPlant, model: AtlasModel, config: ControllerConfig, q_nominal: np.ndarray
+) -> System:
+    """The controller of ``config.mode``: ``WholeBodyQpController`` for "whole_body_qp",
+    ``ComputedTorqueController`` for "computed_torque" and "pd_gravity". All have the
+    same ports (``estimated_state``, ``desired_state``, ``desired_acceleration``,
+    ``support_mode`` in; ``actuation``, ``diagnostics`` out) and a ``diagnostic_names``
+    attribute naming the diagnostics."""
+    if config.mode == "whole_body_qp":
+        return WholeBodyQpController(plant, model, config, q_nominal)
+    return ComputedTorqueController(plant, model, config, q_nominal)
 
 
 def build_station(
@@ -108,9 +124,11 @@ def build_station(
         control_plant.Finalize()
     q_nominal = nominal_posture(control_plant, model, scenario.stand)
 
+    message = check_bodies(plant, scenario.disturbances)
+    if message is not None:
+        raise ScenarioError(message)
     controller = builder.AddNamedSystem(
-        "controller",
-        ComputedTorqueController(control_plant, model, scenario.controller, q_nominal),
+        "controller", make_controller(control_plant, model, scenario.controller, q_nominal)
     )
     if targets is None:
         source = builder.AddNamedSystem("targets", _hold_posture(model, q_nominal))
@@ -144,6 +162,16 @@ def build_station(
         controller.GetOutputPort("actuation"), plant.get_actuation_input_port(model.instance)
     )
 
+    disturbances = None
+    if scenario.disturbances:
+        disturbances = builder.AddNamedSystem(
+            "disturbances", DisturbanceSource(plant, scenario.disturbances)
+        )
+        builder.Connect(
+            disturbances.GetOutputPort("applied_spatial_force"),
+            plant.get_applied_spatial_force_input_port(),
+        )
+
     period = scenario.publish_period
     loggers = {
         "state": LogVectorOutput(state, builder, period),
@@ -154,6 +182,10 @@ def build_station(
     }
     if estimator is not None:
         loggers["estimated_state"] = LogVectorOutput(estimated, builder, period)
+    if disturbances is not None:
+        loggers["disturbance_wrench"] = LogVectorOutput(
+            disturbances.GetOutputPort("disturbance_wrench"), builder, period
+        )
     for i in range(source.num_output_ports()):
         port = source.get_output_port(i)
         extra = port.get_name()

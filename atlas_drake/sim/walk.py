@@ -24,7 +24,6 @@ from pydrake.systems.framework import EventStatus
 
 from atlas_drake.analysis.plots import save_all
 from atlas_drake.analysis.traces import Signal, Trace, feet_midpoint_distance, state_names
-from atlas_drake.control.wrench import DIAGNOSTIC_NAMES
 from atlas_drake.planning.agents import WeightsFileError, load_agents, make_agents, save_agents
 from atlas_drake.planning.plan import AGENT_NAMES, PLANNER_STATUS_NAMES, GaitPhase
 from atlas_drake.robot.contact import SOLE
@@ -243,7 +242,8 @@ def _trace(station, context, plan, scenario, pretrain) -> Trace:
         "state": state_names(station.plant),
         "actuation": joints,
         "targets": [f"{j}_q_d" for j in joints] + [f"{j}_v_d" for j in joints],
-        "diagnostics": list(DIAGNOSTIC_NAMES),
+        "diagnostics": list(station.controller.diagnostic_names),
+        "disturbance_wrench": ["tau_x", "tau_y", "tau_z", "f_x", "f_y", "f_z"],
         "support_mode": ["support_mode"],
         "planner_status": list(PLANNER_STATUS_NAMES),
         "safety_status": list(SAFETY_STATUS_NAMES),

@@ -1,0 +1,722 @@
+"""WholeBodyQpController: one QP a tick over joint accelerations and contact forces.
+
+The controller of the MIT Atlas team in Drake, IHMC's and TSID's, for this model. Each
+tick solves, over x = [beta (16 per stance sole); v' (nv = 36)],
+
+    min  sum_tasks w_i |J_i v' + J'_i v - a_i|^2 + w_q |v'_j - a*_j|^2
+         + sum_edges r_e beta_e^2 + w_a |v'|^2
+    s.t. J_S v' + J'_S v = 0                        each stance sole S (6 rows)
+         M_b v' + h_b = G_b beta                     floating-base rows (6)
+         -tau_max <= M_j v' + h_j - G_j beta <= tau_max   joint rows (30)
+         beta >= 0
+
+with h = C v - tau_g + D v (Drake's ``M v' + C v = tau_g + B u + J^T f`` plus the joint
+damping D), G = sum_S J_S^T E the generalized force of unit edge forces (E:
+``control.friction_pyramid_wrenches``, 4 pyramid edges at each of the sole's 4
+corners, so every feasible force has positive normal force, lies in the friction cone
+and has its centre of pressure inside the sole). The torques are the joint rows,
+``u = M_j v' + h_j - G_j beta``. Every task is a cost, so the QP is feasible whenever
+the torque limits allow the robot to be held at all: under a push the CoM task gives
+way before the contacts do.
+
+Tasks (desired accelerations are PD laws, gains in ``WholeBodyQpConfig``):
+- CoM: ``a_c = kp (p_WCm_d - p_WCm) + kd (v_WCm_d - v_WCm)``;
+- pelvis and torso (utorso) orientation: ``alpha = kp log(R_WB_d R_WB^T) + kd (w_d - w)``;
+- swing sole (single support): its spatial acceleration in W, PD on the pose X_WS_d;
+- joint posture: ``a* = q''_d + kp (q_d - q) + kd (v_d - v)``, weak on purpose: with
+  the stance feet fixed a stiff joint PD would be a stiff position controller of the
+  whole body that no sole can push for (DESIGN.md, load transfer);
+- regularisation of the edge forces, each foot's weight ``force_weight / (share +
+  share_floor)`` with the foot's load share (where the CoM's ground projection lies
+  between the sole centres), so the far foot unloads before it lifts, and of v'.
+
+The commanded CoM, pelvis and torso orientations and the swing sole's pose come from
+the desired joint positions, so this controller needs no port beyond those of
+``ComputedTorqueController``: forward kinematics of q_d with the pelvis at the origin,
+then the floating base placed so each stance sole is where it measures now,
+``X_WP_d = X_WS * X_PS_d^-1`` (as ``safety.SupportPolygonSafety`` predicts its CoM), the
+two anchors blended by the feet's load shares in double support. Their desired
+velocities are the task Jacobians times the desired joint velocities v_d with the base
+velocity that keeps the anchor sole still.
+
+Reduced form. v' enters only the acceleration tasks (a quadratic 1/2 v'^T H_v v' - g^T v')
+and the equalities ``C v' = d0 + D beta`` (C: the stance soles' Jacobians and the base
+rows of M; D beta: the base wrench of the edge forces), so the best v' for given beta is
+affine in beta, by the Schur complement ``S = C H_v^-1 C^T`` (one 36x36 Cholesky):
+``v' = v0 + V beta``. Substituted, the QP is over beta alone (32 variables in double
+support, 16 in single) with the simple bounds beta >= 0 and the 30 torque rows; the CoM
+task enters through Newton's law, ``m a_com = F_W beta + m g``, so it needs neither the
+CoM Jacobian's bias nor v'. (Exact, except that the torque limits then bound beta with
+v' following it rather than v' and beta jointly: a smaller feasible set, never an
+infeasible torque.)
+
+Solver: DAQP (a dual active-set solver for dense QPs), one persistent ``daqp.Model``
+per support mode, updated in place each solve and warm-started from the previous solve's
+active set (``benchmarks/bench_qp.py`` compares it with OSQP, quadprog and Drake's
+OsqpSolver on the same QPs, reduced and full). A failed solve holds the previous
+torques and is counted. ``WholeBodyQpConfig.solve_period`` > the plant step solves at a
+lower rate and holds the torques in between.
+
+Frames (Drake's monogram notation): W world, P pelvis, T utorso, S a sole frame (origin
+So at the centre of the sole's contact rectangle), Cm the CoM. Spatial vectors are
+``[rotational; translational]``.
+"""
+
+import ctypes
+import math
+from collections import deque
+from time import perf_counter
+
+import daqp
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from scipy.linalg.lapack import dgesv, dposv, dpotrf, dtrtrs
+
+from atlas_drake.control.computed_torque import TICK_HISTORY
+from atlas_drake.control.config import ControllerConfig
+from atlas_drake.control.wrench import DIAGNOSTIC_NAMES as _BASE_NAMES
+from atlas_drake.control.wrench import (
+    FOOT_DIAGNOSTICS,
+    foot_feasibility,
+    friction_pyramid_wrenches,
+)
+from atlas_drake.robot.contact import SIDES, SOLE, STANCE_SIDES, SupportMode
+from atlas_drake.robot.model import AtlasModel
+
+_kV = JacobianWrtVariable.kV
+_ZERO3 = np.zeros(3)
+#: DAQP's infinity (bounds at or beyond it are absent).
+_INF = 1e30
+#: DAQP's constraint sense flags.
+_EQUALITY, _INEQUALITY = 5, 0
+#: ``solver`` diagnostic values of this controller (0-2 are ComputedTorqueController's).
+SOLVER_QP, SOLVER_QP_FAILED = 3, 4
+
+#: (moment [N m], force [N]) by which an implied sole wrench may miss the sole's limits
+#: and still count as feasible (``stance_wrench_feasible``).
+WRENCH_TOLERANCE = (1e-3, 1e-3)
+
+#: The stages of a solve timed in ``WholeBodyQpController.stage_times_us``.
+STAGES = (
+    "drake_calls",  # M, h, Jacobians, biases, poses, CoM of the measured state
+    "references",  # FK of q_d anchored at the soles; desired velocities
+    "tasks",  # the acceleration tasks' Hessian and gradient, the posture task
+    "reduction",  # eliminating v' (Cholesky, Schur complement)
+    "assembly",  # the reduced QP's H, f, torque rows and bounds
+    "solve",  # DAQP update + solve
+    "outputs",  # torques, task errors
+)
+
+#: Entries appended after ``control.DIAGNOSTIC_NAMES`` (which keep their indices).
+QP_DIAGNOSTICS = (
+    "qp_status",  # DAQP exit flag of this tick: 1 optimal, < 0 failed (see DAQP's docs) [-]
+    "qp_iterations",  # active-set iterations of this tick's solve [-]
+    "qp_solve_failures",  # failed solves since the start (each held the last torques) [-]
+    "qp_solve_us",  # wall time of this tick's update + solve [us]
+    "com_error",  # |p_WCm_d - p_WCm| [m]
+    "com_error_x",  # (p_WCm_d - p_WCm) x [m]
+    "com_error_y",  # (p_WCm_d - p_WCm) y [m]
+    "com_desired_x",  # commanded CoM p_WCm_d x (FK of q_d, anchored at the stance soles) [m]
+    "com_desired_y",  # same, y [m]
+    "com_accel_task_error",  # |J_com v' + J'_com v - a_c|: CoM acceleration not given [m/s^2]
+    "pelvis_orientation_error",  # |log(R_WP_d R_WP^T)| [rad]
+    "torso_orientation_error",  # |log(R_WT_d R_WT^T)| [rad]
+    "swing_sole_error",  # |p_WSo_d - p_WSo| of the swing sole (0 in double support) [m]
+    "swing_sole_rotation_error",  # |log(R_WS_d R_WS^T)| of the swing sole [rad]
+    "base_residual",  # |M_b v' + h_b - G_b beta| of the QP's solution [N, N m]
+    "qp_held",  # 1 when this tick held the last solve's torques (solve_period) [-]
+)
+DIAGNOSTIC_NAMES = tuple(_BASE_NAMES) + QP_DIAGNOSTICS
+_NF = len(FOOT_DIAGNOSTICS)
+_I = {name: i for i, name in enumerate(DIAGNOSTIC_NAMES)}
+
+
+def _openblas_local_thread_setters() -> list:
+    """``openblas_set_num_threads_local`` of every OpenBLAS loaded in this process (numpy
+    and scipy each bundle one); empty where that cannot be found (not Linux, not OpenBLAS).
+
+    The tick's matrices are tiny (6 to 66 rows): a multi-threaded BLAS call on them costs
+    thread hand-offs, and on a loaded 2-core machine it measured 20-30x slower per tick
+    (23 ms against 0.8 ms) than single-threaded. The *local* setter affects only the
+    calling thread, so the rest of the process keeps its threads."""
+    setters = []
+    try:
+        with open("/proc/self/maps") as maps:
+            paths = sorted({line.split()[-1] for line in maps if "openblas" in line.lower()})
+    except OSError:
+        return setters
+    for path in paths:
+        try:
+            fn = ctypes.CDLL(path).openblas_set_num_threads_local
+        except (OSError, AttributeError):
+            continue
+        fn.argtypes, fn.restype = [ctypes.c_int], ctypes.c_int
+        setters.append(fn)
+    return setters
+
+
+def rotation_error(R: np.ndarray) -> np.ndarray:
+    """The rotation vector (axis times angle, (3,)) of a rotation matrix R: log(R)."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    c = min(max(0.5 * (r00 + r11 + r22 - 1.0), -1.0), 1.0)
+    vx, vy, vz = r21 - r12, r02 - r20, r10 - r01
+    angle = math.acos(c)
+    s = math.sin(angle)
+    if s < 1e-6:
+        if c > 0.0:  # near identity: log(R) = vee(R - R^T) / 2
+            return np.array([0.5 * vx, 0.5 * vy, 0.5 * vz])
+        # Near pi: the axis from the diagonal (a rare, large error).
+        axis = np.sqrt(np.maximum((np.array([r00, r11, r22]) + 1.0) / 2.0, 0.0))
+        axis = axis * np.where(np.array([vx, vy, vz]) >= 0.0, 1.0, -1.0)
+        return angle * axis / max(float(np.linalg.norm(axis)), 1e-12)
+    k = 0.5 * angle / s
+    return np.array([k * vx, k * vy, k * vz])
+
+
+def stance_wrench_feasible(F_S: np.ndarray, mu: float) -> bool:
+    """True when a stance sole's wrench F_S = [tau; f] (at So, in S) is one the ground can
+    give: f_z >= 0, |f_xy| <= mu f_z, CoP inside the sole, written as
+    ``|tau_y| <= (length / 2) f_z`` and ``|tau_x| <= (width / 2) f_z``, each up to
+    ``WRENCH_TOLERANCE`` (the implied wrench differs from the QP's by the solver's
+    tolerance). In this form a foot unloading onto its edge, and an unloaded foot (the
+    zero wrench, the cone's apex), as a foot is just before it lifts, are feasible.
+    """
+    tol_m, tol_f = WRENCH_TOLERANCE
+    tau_x, tau_y, _, f_x, f_y, f_z = F_S.tolist()
+    return (
+        f_z >= -tol_f
+        and math.hypot(f_x, f_y) <= mu * f_z + tol_f
+        and abs(tau_y) <= 0.5 * SOLE.length * f_z + tol_m
+        and abs(tau_x) <= 0.5 * SOLE.width * f_z + tol_m
+    )
+
+
+def _norm(v: np.ndarray) -> float:
+    return math.sqrt(float(v @ v))
+
+
+class _ModeQp:
+    """The persistent reduced QP of one support mode: buffers and a DAQP workspace.
+
+    Variables beta (nb = 16 per stance sole) with the simple bounds beta >= 0, then
+    the 30 joint rows (two-sided torque limits).
+    """
+
+    def __init__(self, n_feet: int, nv: int, k: int, n_joints: int):
+        self.n_feet = n_feet
+        self.nb = nb = n_feet * k
+        self.mc = mc = 6 * n_feet + 6  # equality rows: stance soles, then the base rows
+        self.Hv = np.zeros((nv, nv))  # Hessian of the acceleration tasks
+        self.Hv_diag = self.Hv.reshape(-1)[:: nv + 1]  # a view of its diagonal
+        self.g = np.zeros(nv)  # their linear term, negated
+        self.C = np.zeros((mc, nv))
+        self.d0 = np.zeros(mc)
+        self.rhs = np.zeros((mc, 7), order="F")
+        self.rhs[mc - 6 :, 1:] = np.eye(6)
+        self.H = np.zeros((nb, nb))
+        self.H_diag = self.H.reshape(-1)[:: nb + 1]  # a view of its diagonal
+        self.f = np.zeros(nb)
+        self.A = np.zeros((n_joints, nb))
+        self.bu = np.zeros(nb + n_joints)
+        self.bl = np.zeros(nb + n_joints)
+        self.bu[:nb] = _INF
+        self.sense = np.zeros(nb + n_joints, dtype=np.int32)
+        self.model = None  # daqp.Model after the first setup
+
+
+class QpSolution:
+    """What one tick computed (the cache entry); arrays belong to this solution."""
+
+    def __init__(self, num_joints: int):
+        self.u = np.zeros(num_joints)  # actuation, actuator order [N m]
+        self.stance = ()  # stance sides, in SIDES order
+        self.beta = np.zeros(0)  # edge-force weights of the QP [N]
+        self.status = 0  # DAQP exit flag
+        self.iterations = 0
+        self.failures = 0  # failed solves so far
+        self.solve_us = 0.0
+        self.solver = SOLVER_QP
+        self.M = None  # mass matrix (nv, nv) of this tick
+        self.h = None  # C v - tau_g + D v (nv)
+        self.Jc = ()  # J_V_WS_S (6, nv) of each stance sole
+        self.bias = ()  # J'_S v (6) of each stance sole
+        self.task = {}  # task errors (QP_DIAGNOSTICS names -> value)
+        self.held = False  # True when this tick held the last solve (solve_period)
+
+
+class WholeBodyQpController(LeafSystem):
+    """Whole-body QP control of Atlas over its stance feet (see the module docstring).
+
+    Input ports (the same as ``ComputedTorqueController``):
+    - ``estimated_state`` (nq + nv = 73): plant positions and velocities [m, rad, m/s, rad/s].
+    - ``desired_state`` (60): q_d then v_d of the 30 actuated joints, actuator order
+      [rad, rad/s]; also the source of the commanded CoM, pelvis and torso orientation
+      and swing-sole pose (forward kinematics, module docstring).
+    - ``desired_acceleration`` (30): q''_d, actuator order [rad/s^2]; zero when unconnected.
+    - ``support_mode`` (1): a ``SupportMode`` value (0 both feet, 1 left, 2 right).
+
+    Output ports:
+    - ``actuation`` (30): joint torques in actuator order [N m].
+    - ``diagnostics`` (``len(DIAGNOSTIC_NAMES)`` = 44): ``control.DIAGNOSTIC_NAMES`` at
+      the same indices (per foot the contact wrench the output torques imply at So in S,
+      found by the constrained forward dynamics with the stance soles held, its CoP,
+      margins and feasibility; the QP's base residual, overall feasibility, solver 3 =
+      QP or 4 = QP failed and the last torques held, clamp count), then
+      ``QP_DIAGNOSTICS``: DAQP status, iterations, failure count, solve time and the task
+      errors.
+
+    ``tick_times_us``: wall time of each tick [us]. The DAQP workspaces, the last good
+    torques and the failure count live in this object (like a warm start), not in the
+    Context: build a new controller for each independent simulation.
+    """
+
+    #: Names of the ``diagnostics`` entries (callers label the trace with them).
+    diagnostic_names = DIAGNOSTIC_NAMES
+
+    def __init__(
+        self,
+        plant: MultibodyPlant,
+        model: AtlasModel,
+        config: ControllerConfig,
+        q_nominal: np.ndarray,
+    ):
+        super().__init__()
+        self.tick_times_us: deque = deque(maxlen=TICK_HISTORY)
+        #: Per solve, the wall time of each of ``STAGES`` [us], most recent last.
+        self.stage_times_us: deque = deque(maxlen=TICK_HISTORY)
+        self._blas_thread_setters = _openblas_local_thread_setters()
+        #: None, or a callable given each solve's QP data (benchmarks only).
+        self.qp_recorder = None
+        self._plant, self._model = plant, model
+        self._cfg = cfg = config.whole_body_qp
+        self._context = plant.CreateDefaultContext()
+        self._context_d = plant.CreateDefaultContext()  # FK of the desired posture
+        self._world = plant.world_frame()
+        self._soles = {s: model.sole_frame(plant, s) for s in SIDES}
+        self._pelvis = model.pelvis(plant)
+        self._torso = plant.GetBodyByName(cfg.torso_body, model.instance)
+        self._torso_frame = self._torso.body_frame()
+        self._instances = [model.instance]
+        nv, nq, n = plant.num_velocities(), plant.num_positions(), len(model.joint_names)
+        self._nv, self._nq, self._n = nv, nq, n
+        self._qi, self._vi = model.q_index, model.v_index
+        if not np.array_equal(np.setdiff1d(np.arange(nv), self._vi), np.arange(6)):
+            raise ValueError("expected the floating base's 6 velocities first in v")
+        if not (
+            self._pelvis.is_floating_base_body()
+            and self._pelvis.floating_velocities_start_in_v() == 0
+        ):
+            raise ValueError("expected the pelvis to be the floating base")
+        self._vj = self._vi - 6  # actuator order -> joint rows of v'
+        # Joint damping D v (the plant applies it; the torques compensate it).
+        self._damping = np.zeros(nv)
+        for name in model.joint_names:
+            joint = plant.GetJointByName(name, model.instance)
+            self._damping[joint.velocity_start()] = joint.default_damping()
+        self._limits = model.effort_limits * config.effort_limit_scale
+        self._limits_v = np.zeros(nv - 6)  # in v's joint order
+        self._limits_v[self._vj] = self._limits
+        self._mu = cfg.friction_pyramid_mu
+        self._E = E = friction_pyramid_wrenches(cfg.friction_pyramid_mu)
+        self._k = k = E.shape[1]
+        self._qps = {
+            int(SupportMode.DOUBLE): _ModeQp(2, nv, k, n),
+            int(SupportMode.LEFT): _ModeQp(1, nv, k, n),
+            int(SupportMode.RIGHT): _ModeQp(1, nv, k, n),
+        }
+        self._vd = np.zeros(nv)
+        self._mass = plant.CalcTotalMass(self._context, self._instances)
+        self._gravity = plant.gravity_field().gravity_vector().copy()
+        self._daqp_settings = {
+            "iter_limit": cfg.solver_iteration_limit,
+            "primal_tol": cfg.solver_primal_tolerance,
+        }
+        # Gains per joint in actuator order (posture task).
+        self._kp_q = np.full(n, cfg.posture_kp)
+        self._kd_q = np.full(n, cfg.posture_kd)
+        self._w_q = np.full(n, cfg.posture_weight)
+        self._diag_v = np.full(nv, cfg.acceleration_weight)
+        self._diag_v[6 + self._vj] += self._w_q
+        self._diag_v[:3] += cfg.pelvis_weight
+        self._last_u = np.zeros(n)
+        self._failures = 0
+        # (time, support mode, QpSolution) of the last solve; held for solve_period.
+        self._last_solve = None
+        self._solve_period = cfg.solve_period - 1e-9
+        self._tolerance = config.feasibility_tolerance
+        # FK of q_d: the positions with the pelvis at the world origin (P = W).
+        plant.SetPositions(self._context_d, q_nominal)
+        plant.SetFreeBodyPose(self._context_d, self._pelvis, RigidTransform())
+        self._q_d_full = plant.GetPositions(self._context_d).copy()
+
+        self._state_port = self.DeclareVectorInputPort(name="estimated_state", size=nq + nv)
+        self._desired_port = self.DeclareVectorInputPort(name="desired_state", size=2 * n)
+        self._accel_port = self.DeclareVectorInputPort(name="desired_acceleration", size=n)
+        self._mode_port = self.DeclareVectorInputPort(name="support_mode", size=1)
+        self._solution = self.DeclareCacheEntry(
+            description="whole-body QP solution",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make(QpSolution(n)), calc=self._calc_solution
+            ),
+            prerequisites_of_calc={self.all_input_ports_ticket()},
+        )
+        ticket = {self._solution.ticket()}
+        self.DeclareVectorOutputPort(
+            "actuation", n, self._calc_actuation, prerequisites_of_calc=ticket
+        )
+        self.DeclareVectorOutputPort(
+            "diagnostics",
+            BasicVector(len(DIAGNOSTIC_NAMES)),
+            self._calc_diagnostics,
+            prerequisites_of_calc=ticket,
+        )
+
+    @property
+    def solve_failures(self) -> int:
+        """Failed QP solves since construction (each held the previous torques)."""
+        return self._failures
+
+    # ------------------------------------------------------------------ solve
+    def _calc_solution(self, context, value) -> None:
+        start = perf_counter()
+        sol = value.get_mutable_value()
+        t = context.get_time()
+        mode = int(self._mode_port.Eval(context)[0])
+        last = self._last_solve
+        if last is not None and last[1] == mode and 0.0 <= t - last[0] < self._solve_period:
+            # Between solves (solve_period > the plant step): hold the last solution.
+            held = last[2]
+            sol.__dict__.update(held.__dict__)
+            sol.held = True
+        else:
+            for set_threads in self._blas_thread_setters:
+                set_threads(1)  # this thread only (see _openblas_local_thread_setters)
+            self._solve(context, sol)
+            sol.held = False
+            snapshot = QpSolution(self._n)
+            snapshot.__dict__.update(sol.__dict__)
+            self._last_solve = (t, mode, snapshot)
+        self.tick_times_us.append(1e6 * (perf_counter() - start))
+
+    def _solve(self, context, sol: QpSolution) -> None:
+        plant, ctx, cfg, world = self._plant, self._context, self._cfg, self._world
+        n = self._n
+        x = self._state_port.Eval(context)
+        desired = self._desired_port.Eval(context)
+        mode = int(self._mode_port.Eval(context)[0])
+        if mode not in self._qps:
+            mode = int(SupportMode.DOUBLE)
+        stance = STANCE_SIDES[SupportMode(mode)]
+        swing = None if len(stance) == 2 else ("left" if stance == ("right",) else "right")
+        qp = self._qps[mode]
+        stamps = [perf_counter()]
+        plant.SetPositionsAndVelocities(ctx, x)
+        v = x[self._nq :]
+
+        # ---- Drake calls (those of a kind back to back).
+        M = plant.CalcMassMatrix(ctx)
+        h = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx) + self._damping * v
+        jac, bias = plant.CalcJacobianSpatialVelocity, plant.CalcBiasSpatialAcceleration
+        soles = self._soles
+        Jc = tuple(jac(ctx, _kV, soles[s], _ZERO3, world, soles[s]) for s in stance)
+        bc = tuple(bias(ctx, _kV, soles[s], _ZERO3, world, soles[s]).get_coeffs() for s in stance)
+        J_T = plant.CalcJacobianAngularVelocity(ctx, _kV, self._torso_frame, world, world)
+        b_T = bias(ctx, _kV, self._torso_frame, _ZERO3, world, world).get_coeffs()[:3]
+        if swing is not None:
+            J_sw = jac(ctx, _kV, soles[swing], _ZERO3, world, world)
+            b_sw = bias(ctx, _kV, soles[swing], _ZERO3, world, world).get_coeffs()
+        X_WS = {s: soles[s].CalcPoseInWorld(ctx) for s in SIDES}
+        p_com = plant.CalcCenterOfMassPositionInWorld(ctx, self._instances)
+        v_com = plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx, self._instances)
+        R_WP = plant.EvalBodyPoseInWorld(ctx, self._pelvis).rotation().matrix()
+        R_WT = plant.EvalBodyPoseInWorld(ctx, self._torso).rotation().matrix()
+
+        stamps.append(perf_counter())
+        # ---- Commanded task values: FK of q_d, anchored at the stance soles.
+        weights = _load_shares(X_WS, stance, p_com)  # of the measured CoM: the forces'
+        ref = self._references(desired, X_WS, stance, swing)
+        anchors = ref["anchors"]  # of the desired posture's CoM: the references
+        # Desired velocities: v_d with the base velocity that keeps each anchor sole
+        # still (blended like the anchors); the CoM's from the plant at those velocities.
+        vd = self._vd
+        vd[6 + self._vj] = desired[n:]
+        vb = np.zeros(6)
+        for i, s in enumerate(stance):
+            w = anchors[s]
+            if w > 0.0:
+                J = Jc[i]
+                vb += w * dgesv(J[:, :6], -(J[:, 6:] @ vd[6:]), 0, 0)[2]
+        vd[:6] = vb
+        plant.SetVelocities(ctx, vd)
+        v_com_d = plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx, self._instances)
+
+        stamps.append(perf_counter())
+        # ---- Acceleration tasks: cost 1/2 w |J v' - r|^2 with r = a - J' v.
+        e_com = ref["p_WCm"] - p_com
+        a_com = cfg.com_kp * e_com + cfg.com_kd * (v_com_d - v_com)
+        e_P = ref["e_P"](R_WP)
+        a_P = cfg.pelvis_kp * e_P + cfg.pelvis_kd * (vb[:3] - v[:3])
+        e_T = ref["e_T"](R_WT)
+        a_T = cfg.torso_kp * e_T + cfg.torso_kd * (J_T @ (vd - v))
+        Hv, fv = qp.Hv, qp.g
+        Hv[:] = cfg.torso_weight * (J_T.T @ J_T)
+        fv[:] = cfg.torso_weight * (J_T.T @ (a_T - b_T))  # -f_v (the KKT's right-hand side)
+        # The pelvis' angular velocity is v[0:3] (in W): its Jacobian is [I 0] (its
+        # weight is on the diagonal added below).
+        fv[:3] += cfg.pelvis_weight * a_P
+        e_sw = np.zeros(6)
+        if swing is not None:
+            X = X_WS[swing]
+            e_sw[:3] = rotation_error(ref["R_WSw"] @ X.rotation().matrix().T)
+            e_sw[3:] = ref["p_WSw"] - X.translation()
+            V_err = J_sw @ (vd - v)
+            a_sw = np.concatenate(
+                [
+                    cfg.swing_kp_rotation * e_sw[:3] + cfg.swing_kd_rotation * V_err[:3],
+                    cfg.swing_kp * e_sw[3:] + cfg.swing_kd * V_err[3:],
+                ]
+            )
+            Hv += cfg.swing_weight * (J_sw.T @ J_sw)
+            fv += cfg.swing_weight * (J_sw.T @ (a_sw - b_sw))
+        # Posture: a* = q''_d + kp (q_d - q) + kd (v_d - v), actuator order.
+        a_star = self._kp_q * (desired[:n] - x[self._qi]) + self._kd_q * (desired[n:] - v[self._vi])
+        if self._accel_port.HasValue(context):
+            a_star += self._accel_port.Eval(context)
+        qp.Hv_diag += self._diag_v  # posture, pelvis and regularisation weights
+        fv[6 + self._vj] += self._w_q * a_star
+
+        stamps.append(perf_counter())
+        # ---- Equalities C v' = d0 + D beta: stance soles J_S v' = -J'_S v; base rows
+        # M_b v' = -h_b + G_b beta, G = sum_S J_S^T E (per sole block of beta).
+        nb, mc = qp.nb, qp.mc
+        C, d0 = qp.C, qp.d0
+        JE = [J.T @ self._E for J in Jc]  # (nv, k) generalized force of unit edge forces
+        for i, J in enumerate(Jc):
+            C[6 * i : 6 * i + 6] = J
+            d0[6 * i : 6 * i + 6] = -bc[i]
+        C[mc - 6 :] = M[:6]
+        d0[mc - 6 :] = -h[:6]
+        G = JE[0] if len(JE) == 1 else np.hstack(JE)  # (nv, nb)
+        G_b = G[:6]
+        # Best v' given beta (min 1/2 v'^T H_v v' - g^T v' s.t. C v' = d0 + D beta), by the
+        # Schur complement S = C H_v^-1 C^T: with lam0 = S^-1 (C H_v^-1 g - d0),
+        # v' = v0 + V beta, v0 = H_v^-1 (g - C^T lam0), V = H_v^-1 C^T S^-1[:, base] G_b;
+        # substituted, the cost is 1/2 beta^T G_b^T S^-1[base, base] G_b beta
+        # - lam0[base]^T G_b beta + const.
+        U, info = dpotrf(Hv, 0, 1)  # H_v = U^T U
+        Y = dtrtrs(U, C.T, 0, 1)[0]  # U^-T C^T
+        y_g = dtrtrs(U, fv, 0, 1)[0]  # U^-T g
+        S = Y.T @ Y
+        rhs = qp.rhs  # [C H_v^-1 g - d0, E_base]
+        rhs[:, 0] = Y.T @ y_g - d0
+        T = dposv(S, rhs, 0, 0, 0)[1]
+        lam0, Sb = T[:, 0], T[:, 1:]
+        v0 = dtrtrs(U, y_g - Y @ lam0, 0, 0)[0]
+        V = dtrtrs(U, Y, 0, 0)[0] @ (Sb @ G_b)  # H_v^-1 C^T S^-1[:, base] G_b
+
+        stamps.append(perf_counter())
+        # ---- The reduced QP over beta: 1/2 beta^T H beta + f^T beta.
+        H, f = qp.H, qp.f
+        H[:] = G_b.T @ (Sb[mc - 6 :] @ G_b)
+        f[:] = -(G_b.T @ lam0[mc - 6 :])
+        # CoM: m a_com = F_W beta + m g (Newton), cost 1/2 w |F_W beta / m + g - a_c|^2.
+        F_W = np.hstack([X_WS[s].rotation().matrix() @ self._E[3:] for s in stance])
+        w_m = cfg.com_weight / self._mass
+        H += (w_m / self._mass) * (F_W.T @ F_W)
+        f += w_m * (F_W.T @ (self._gravity - a_com))
+        for i, s in enumerate(stance):
+            qp.H_diag[i * self._k : (i + 1) * self._k] += cfg.force_weight / (
+                weights[s] + cfg.share_floor
+            )
+        # Torque rows: tau_j = M_j v' + h_j - G_j beta = tau0 + A beta.
+        tau0 = M[6:] @ v0 + h[6:]
+        qp.A[:] = M[6:] @ V - G[6:]
+        qp.bu[nb:] = self._limits_v - tau0
+        qp.bl[nb:] = -self._limits_v - tau0
+        if self.qp_recorder is not None:  # benchmarks/bench_qp.py: the QP in both forms
+            Hb = H - G_b.T @ (Sb[mc - 6 :] @ G_b)
+            self.qp_recorder(
+                {
+                    "H": H.copy(), "f": f.copy(), "A": qp.A.copy(), "bu": qp.bu.copy(),
+                    "bl": qp.bl.copy(), "Hb": Hb, "fb": f + G_b.T @ lam0[mc - 6 :],
+                    "Hv": Hv.copy(), "g": fv.copy(), "C": C.copy(), "d0": d0.copy(), "G": G.copy(),
+                    "M": M.copy(), "h": h.copy(), "limits_v": self._limits_v.copy(),
+                }
+            )  # fmt: skip
+
+        stamps.append(perf_counter())
+        beta, status, iterations = self._daqp_solve(qp)
+        stamps.append(perf_counter())
+        sol.solve_us = 1e6 * (stamps[-1] - stamps[-2])
+        sol.status, sol.iterations = status, iterations
+        sol.stance, sol.M, sol.h, sol.Jc, sol.bias = stance, M, h, Jc, bc
+        if status >= 1:
+            vdot = v0 + V @ beta
+            u = (tau0 + qp.A @ beta)[self._vj]
+            np.minimum(np.maximum(u, -self._limits), self._limits, out=u)
+            self._last_u = u
+            sol.solver = SOLVER_QP
+            sol.beta = beta.copy()
+            base = M[:6] @ vdot + h[:6] - G_b @ beta
+            com_task = _norm(F_W @ beta / self._mass + self._gravity - a_com)
+        else:
+            self._failures += 1
+            sol.solver = SOLVER_QP_FAILED
+            sol.beta = np.zeros(nb)
+            base = np.full(6, np.nan)
+            com_task = float("nan")
+        sol.failures = self._failures
+        sol.u = self._last_u.copy()
+        stamps.append(perf_counter())
+        self.stage_times_us.append(np.diff(stamps) * 1e6)
+        sol.task = {
+            "com_error": _norm(e_com),
+            "com_error_x": float(e_com[0]),
+            "com_error_y": float(e_com[1]),
+            "com_desired_x": float(ref["p_WCm"][0]),
+            "com_desired_y": float(ref["p_WCm"][1]),
+            "com_accel_task_error": com_task,
+            "pelvis_orientation_error": _norm(e_P),
+            "torso_orientation_error": _norm(e_T),
+            "swing_sole_error": _norm(e_sw[3:]),
+            "swing_sole_rotation_error": _norm(e_sw[:3]),
+            "base_residual": _norm(base),
+        }
+
+    def _daqp_solve(self, qp: _ModeQp):
+        """(x, exit flag, iterations) of the mode's QP; the workspace persists and starts
+        from the previous solve's active set (a cold set-up after a failure)."""
+        if qp.model is None:
+            qp.model = daqp.Model()
+            qp.model.setup(qp.H, qp.f, qp.A, qp.bu, qp.bl, qp.sense)
+            for key, value in self._daqp_settings.items():
+                qp.model.settings = {key: value}
+        else:
+            qp.model.update(H=qp.H, f=qp.f, A=qp.A, bupper=qp.bu, blower=qp.bl)
+        xs, _, flag, info = qp.model.solve()
+        if flag < 1:
+            qp.model = None  # next tick: a fresh workspace (no stale active set)
+        return xs, int(flag), int(info["iterations"])
+
+    def _references(self, desired, X_WS, stance, swing) -> dict:
+        """Commanded p_WCm, orientation errors (functions of the measured R) and the swing
+        sole's pose, by FK of q_d with the base anchored at the stance soles.
+
+        In double support the two anchors are blended by the desired posture's own load
+        shares (where its CoM lies between its sole centres), not the measured CoM's: a
+        blend by the measured CoM closes a loop (the CoM moves toward a foot, the
+        reference anchored at that foot weighs more, and where the posture does not fit
+        both feet exactly that reference lies further out) that walked a CoM off the
+        polygon's edge (seed 7, 9th step)."""
+        plant, ctx = self._plant, self._context_d
+        q = self._q_d_full
+        q[self._qi] = desired[: self._n]
+        plant.SetPositions(ctx, q)
+        p_PCm = plant.CalcCenterOfMassPositionInWorld(ctx, self._instances)
+        X_PS = {s: self._soles[s].CalcPoseInWorld(ctx) for s in SIDES}
+        R_PT = plant.EvalBodyPoseInWorld(ctx, self._torso).rotation().matrix()
+        weights = _shares_between(
+            X_PS["left"].translation(), X_PS["right"].translation(), p_PCm, stance
+        )
+        p_WCm = np.zeros(3)
+        R_WP_d = []  # (weight, R_WP_d) per anchor
+        X_WP_main = None
+        for s, w in weights.items():
+            if w <= 0.0:
+                continue
+            X_WP = X_WS[s] @ X_PS[s].inverse()
+            p_WCm += w * (X_WP @ p_PCm)
+            R_WP_d.append((w, X_WP.rotation().matrix()))
+            if X_WP_main is None or w > 0.5:
+                X_WP_main = X_WP
+
+        def e_P(R_WP):
+            return sum(w * rotation_error(R @ R_WP.T) for w, R in R_WP_d)
+
+        def e_T(R_WT):
+            return sum(w * rotation_error(R @ R_PT @ R_WT.T) for w, R in R_WP_d)
+
+        out = {"p_WCm": p_WCm, "e_P": e_P, "e_T": e_T, "anchors": weights}
+        if swing is not None:
+            X_WSw = X_WP_main @ X_PS[swing]
+            out["p_WSw"] = X_WSw.translation()
+            out["R_WSw"] = X_WSw.rotation().matrix()
+        return out
+
+    # ---------------------------------------------------------------- outputs
+    def _calc_actuation(self, context, output) -> None:
+        output.SetFromVector(self._solution.Eval(context).u)
+
+    def _calc_diagnostics(self, context, output) -> None:
+        sol = self._solution.Eval(context)
+        output.SetFromVector(self.diagnostics_vector(sol))
+
+    def implied_wrenches(self, sol: QpSolution) -> dict:
+        """side -> F_S (6): the contact wrench at So, in S, that the output torques imply
+        with the stance soles held still (constrained forward dynamics:
+        ``M v' + h = B u + sum J_S^T F_S``, ``J_S v' + J'_S v = 0``); zero off stance."""
+        out = {s: np.zeros(6) for s in SIDES}
+        if not sol.stance:
+            return out
+        nv, m = self._nv, 6 * len(sol.stance)
+        Jc = np.vstack(sol.Jc)
+        K = np.zeros((nv + m, nv + m))
+        K[:nv, :nv], K[:nv, nv:], K[nv:, :nv] = sol.M, -Jc.T, Jc
+        rhs = np.zeros(nv + m)
+        rhs[6 + self._vj] = sol.u
+        rhs[:nv] -= sol.h
+        rhs[nv:] = -np.concatenate(sol.bias)
+        F = np.linalg.solve(K, rhs)[nv:]
+        for i, s in enumerate(sol.stance):
+            out[s] = F[6 * i : 6 * i + 6]
+        return out
+
+    def diagnostics_vector(self, sol: QpSolution) -> np.ndarray:
+        """The ``diagnostics`` output (DIAGNOSTIC_NAMES) of one solution."""
+        out = np.zeros(len(DIAGNOSTIC_NAMES))
+        wrenches = self.implied_wrenches(sol)
+        all_ok = bool(sol.stance)
+        for i, side in enumerate(SIDES):
+            block = out[i * _NF : (i + 1) * _NF]
+            F = wrenches[side]
+            block[:6] = F
+            in_stance = side in sol.stance
+            cop_x, cop_y, margin, ratio, _ = foot_feasibility(F, self._mu)
+            ok = stance_wrench_feasible(F, self._mu)
+            if in_stance:
+                block[6:10] = cop_x, cop_y, margin, ratio
+            block[10] = float(in_stance)
+            block[11] = float(ok or not in_stance)
+            all_ok &= bool(block[11])
+        out[_I["residual"]] = sol.task.get("base_residual", np.nan)
+        out[_I["feasible"]] = float(all_ok)
+        out[_I["solver"]] = sol.solver
+        out[_I["clamped_joints"]] = float(np.count_nonzero(np.abs(sol.u) >= self._limits - 1e-9))
+        out[_I["qp_status"]] = sol.status
+        out[_I["qp_iterations"]] = sol.iterations
+        out[_I["qp_solve_failures"]] = sol.failures
+        out[_I["qp_solve_us"]] = sol.solve_us
+        out[_I["qp_held"]] = float(sol.held)
+        for name, value in sol.task.items():
+            out[_I[name]] = value
+        return out
+
+
+def _load_shares(X_WS: dict, stance: tuple, p_com: np.ndarray) -> dict:
+    """side -> load share of each stance foot: in double support where the CoM's ground
+    projection lies from the right sole centre (left share 0) to the left one (1)."""
+    return _shares_between(X_WS["left"].translation(), X_WS["right"].translation(), p_com, stance)
+
+
+def _shares_between(pl, pr, p_com, stance: tuple) -> dict:
+    """side -> share: where p_com's (x, y) lies from pr (left share 0) to pl (1), clipped."""
+    if len(stance) == 1:
+        return {stance[0]: 1.0}
+    dx, dy = pl[0] - pr[0], pl[1] - pr[1]
+    t = ((p_com[0] - pr[0]) * dx + (p_com[1] - pr[1]) * dy) / (dx * dx + dy * dy)
+    t = min(max(float(t), 0.0), 1.0)
+    return {"left": t, "right": 1.0 - t}
