@@ -1,27 +1,42 @@
-"""The controller's exams: stand still, track a scripted move, take one scripted step.
+"""The controller's exams: stand still, track a scripted move, take one scripted step,
+survive pushes.
 
 Each ``run_*`` builds the station with ``sim.station.build_station``, simulates, and
 returns a dict of measured figures (JSON-ready). The tests assert on them; this
 command prints them::
 
-    python -m atlas_drake.exams [--json] [--scenario FILE] [--only stand,tracking,step]
+    python -m atlas_drake.exams [--json] [--scenario FILE] [--only stand,tracking,step,push]
+
+``push`` (not in the default list: it runs about a hundred simulations) bisects, for
+8 horizontal directions, the largest 0.1 s push on the utorso origin the robot survives
+at three moments (``PUSH_MOMENTS``): standing, mid double-support shift and mid single
+support of a walk.
 """
 
+import copy
 import json
 import sys
 import time
+from functools import lru_cache
 
 import numpy as np
+from pydrake.systems.analysis import SimulatorStatus
 from pydrake.systems.framework import EventStatus
 
 from atlas_drake.cli import OneLineParser
 from atlas_drake.control.wrench import DIAGNOSTIC_NAMES
 from atlas_drake.kinematics.motion import Sinusoid
+from atlas_drake.planning.agents import make_agents
 from atlas_drake.planning.motion_targets import MotionTargets
+from atlas_drake.planning.plan import GaitPhase
 from atlas_drake.planning.scripted_step import ScriptedStep, StepPhase
 from atlas_drake.robot.contact import SIDES, SupportMode, other_side
-from atlas_drake.sim.scenario import Scenario, ScenarioError, load_scenario
+from atlas_drake.safety.polygon import signed_distance
+from atlas_drake.safety.system import fall_monitor, support_polygon_of
+from atlas_drake.sim.disturbances import Disturbance
+from atlas_drake.sim.scenario import Scenario, ScenarioError, dump_scenario, load_scenario
 from atlas_drake.sim.station import Station, build_station, make_simulator
+from atlas_drake.sim.walk_diagram import walk_targets
 
 #: The scripted move of the tracking exam: joint -> amplitude [deg] at 0.5 Hz.
 TRACKING_MOVE_DEG = {
@@ -194,6 +209,167 @@ def run_load_transfer(scenario: Scenario) -> dict:
     return result
 
 
+#: The moments of ``run_push``: standing still, the middle of the walk's first
+#: double-support shift, the middle of its first swing (single support).
+PUSH_MOMENTS = ("standing", "shift", "single")
+#: When the standing push starts [s], how long it lasts [s], how long after its start
+#: the robot must still stand [s], and the body pushed (at its origin).
+PUSH_STANDING_TIME = 0.5
+PUSH_DURATION = 0.1
+PUSH_OBSERVE = 3.0
+PUSH_BODY = "utorso"
+
+
+@lru_cache(maxsize=4)
+def _pretrained_agents(seed: int, pretrain: bool):
+    """The walk's agents for a seed (as ``walk.walk`` makes them), and the planner's seed."""
+    agent_seeds, planner_seed = np.random.SeedSequence(seed).spawn(2)
+    agents, _ = make_agents(agent_seeds, pretrain=pretrain)
+    return agents, planner_seed
+
+
+def _walk_station(scenario: Scenario) -> Station:
+    """The walk's station with fresh copies of the seed's pre-trained agents."""
+    agents, planner_seed = _pretrained_agents(scenario.random_seed, scenario.gait.pretrain)
+    return build_station(
+        scenario, walk_targets(copy.deepcopy(agents), np.random.default_rng(planner_seed))
+    )
+
+
+@lru_cache(maxsize=8)
+def _walk_moments(yaml_text: str) -> dict:
+    """moment -> push start time [s] in an undisturbed walk of this scenario (YAML)."""
+    scenario = load_scenario(data=yaml_text)
+    scenario.disturbances = []
+    station = _walk_station(scenario)
+    planner = station.targets.GetSubsystemByName("planner")
+    simulator = make_simulator(station)
+    simulator.set_monitor(
+        fall_monitor(station.diagram, station.targets.GetSubsystemByName("safety"))
+    )
+    t, log = 0.0, ()
+    while t < 40.0 and not any(e["phase"] == GaitPhase.REANCHOR.name for e in log):
+        t += 0.5
+        status = simulator.AdvanceTo(t)
+        log = planner.plan(planner.GetMyContextFromRoot(simulator.get_context())).phase_log
+        if status.reason() != SimulatorStatus.ReturnReason.kReachedBoundaryTime:
+            break
+
+    def middle(phase: str) -> float:
+        for i, e in enumerate(log[:-1]):
+            if e["phase"] == phase:
+                return 0.5 * (e["t"] + log[i + 1]["t"])
+        raise RuntimeError(f"the undisturbed walk has no complete {phase} phase")
+
+    return {"shift": middle(GaitPhase.SHIFT.name), "single": middle(GaitPhase.SWING.name)}
+
+
+def run_push(scenario: Scenario, direction_deg: float, impulse: float, moment: str) -> dict:
+    """One push of ``impulse`` [N s] over ``PUSH_DURATION`` on the utorso origin, horizontal,
+    ``direction_deg`` from +x (forward) toward +y (left), at ``moment`` (``PUSH_MOMENTS``).
+
+    Standing: the nominal posture held in double support, pushed at
+    ``PUSH_STANDING_TIME``. Walking moments: the walk of ``walk.walk`` (same seed and
+    agents), pushed at the middle of its first shift or swing. Fallen: the pelvis
+    below ``safety.fall_pelvis_height`` or (walks) the safety system's fall detection within
+    ``PUSH_OBSERVE`` after the push, or (standing) the CoM outside the support polygon
+    at the end. Returns figures of the run: survived, push time, the peak CoM error and
+    the QP's failures (when the controller reports them).
+    """
+    if moment not in PUSH_MOMENTS:
+        raise ValueError(f"moment must be one of {PUSH_MOMENTS}")
+    scenario = _copy(scenario)
+    t_push = PUSH_STANDING_TIME
+    if moment != "standing":
+        t_push = _walk_moments(dump_scenario(scenario))[moment]
+    a = np.radians(direction_deg)
+    force = (impulse / PUSH_DURATION) * np.array([np.cos(a), np.sin(a), 0.0])
+    scenario.disturbances = [
+        Disturbance(time=t_push, duration=PUSH_DURATION, body=PUSH_BODY, force=force.tolist())
+    ]
+    scenario.publish_period = 0.01
+    end = t_push + PUSH_OBSERVE
+    if moment == "standing":
+        station = build_station(scenario)
+        simulator, wall = _simulate(station, end)
+        context = simulator.get_context()
+        plant_ctx = station.plant.GetMyContextFromRoot(context)
+        polygon = support_polygon_of(station.plant, plant_ctx, station.model, SupportMode.DOUBLE)
+        com = station.plant.CalcCenterOfMassPositionInWorld(plant_ctx, [station.model.instance])
+        _, x = station.log("state", context)
+        pelvis_z = station.plant.GetPositions(plant_ctx)[6]  # the last instant (a fall's)
+        fell = bool(min(x[:, 6].min(), pelvis_z) < scenario.safety.fall_pelvis_height)
+        fell = fell or signed_distance(polygon, com) < 0
+    else:
+        station = _walk_station(scenario)
+        simulator = make_simulator(station)
+        safety = station.targets.GetSubsystemByName("safety")
+        simulator.set_monitor(fall_monitor(station.diagram, safety))
+        start = time.perf_counter()
+        status = simulator.AdvanceTo(end)
+        wall = time.perf_counter() - start
+        context = simulator.get_context()
+        # The monitor ends the run at the fall, before a logger sees the fallen status:
+        # ask the safety system's state (and the simulator) rather than the logs.
+        terminated = status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition
+        fallen = safety.status(safety.GetMyContextFromRoot(context))["fallen"] > 0.5
+        _, x = station.log("state", context)
+        fell = bool(terminated or fallen or x[:, 6].min() < scenario.safety.fall_pelvis_height)
+    result = {
+        "moment": moment,
+        "direction_deg": float(direction_deg),
+        "impulse_n_s": float(impulse),
+        "push_time_s": float(t_push),
+        "survived": not fell,
+        "sim_time_s": float(context.get_time()),
+        "wall_time_s": wall,
+    }
+    names = list(getattr(station.controller, "diagnostic_names", DIAGNOSTIC_NAMES))
+    t, diag = station.log("diagnostics", context)
+    after = t >= t_push
+    for name in ("com_error", "qp_solve_failures"):
+        if name in names and after.any():
+            result[f"max_{name}"] = float(np.nanmax(diag[after, names.index(name)]))
+    return result
+
+
+def push_survival(
+    scenario: Scenario,
+    moment: str,
+    directions: int = 8,
+    start: float = 25.0,
+    ceiling: float = 120.0,
+    resolution: float = 2.5,
+) -> dict:
+    """The largest impulse [N s] survived per direction (``run_push``), by bisection.
+
+    From ``start``: doubled while survived (up to ``ceiling``), halved while not (down
+    to ``resolution``), then bisected to ``resolution``. Returns per direction the largest
+    survived impulse (0.0 if even ``resolution`` fells it) and the smallest that fell
+    (None if ``ceiling`` was survived).
+    """
+    out = {}
+    for i in range(directions):
+        deg = 360.0 * i / directions
+        lo, hi, j = 0.0, None, start
+        while True:
+            if run_push(scenario, deg, j, moment)["survived"]:
+                lo = j
+                if j >= ceiling:
+                    break
+                j = min(2 * j, ceiling) if hi is None else 0.5 * (lo + hi)
+            else:
+                hi = j
+                if j <= resolution:
+                    break
+                j = 0.5 * j if lo == 0.0 else 0.5 * (lo + hi)
+            if hi is not None and hi - lo <= resolution:
+                break
+        out[f"{deg:g}"] = {"survived_n_s": lo, "fell_n_s": hi}
+    survived = [v["survived_n_s"] for v in out.values()]
+    return {"moment": moment, "directions": out, "min_survived_n_s": min(survived)}
+
+
 def _copy(scenario: Scenario) -> Scenario:
     return load_scenario(defaults=scenario)
 
@@ -211,7 +387,9 @@ def main(argv=None) -> int:
     parser.add_argument(
         "--set", action="append", default=[], metavar="NAME=VALUE", help="one scenario value"
     )
-    parser.add_argument("--only", default="stand,tracking,step", help="comma-separated exams")
+    parser.add_argument(
+        "--only", default="stand,tracking,step", help="comma-separated exams (also: push)"
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args(argv)
     try:
@@ -220,7 +398,7 @@ def main(argv=None) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 2
     chosen = args.only.split(",")
-    unknown = set(chosen) - {"stand", "tracking", "step"}
+    unknown = set(chosen) - {"stand", "tracking", "step", "push"}
     if unknown:
         print(f"error: unknown exam(s): {', '.join(sorted(unknown))}", file=sys.stderr)
         return 2
@@ -231,6 +409,8 @@ def main(argv=None) -> int:
         out["tracking"] = {m: run_tracking(scenario, m) for m in ("computed_torque", "pd_gravity")}
     if "step" in chosen:
         out["step"] = run_load_transfer(scenario)
+    if "push" in chosen:
+        out["push"] = {m: push_survival(scenario, m) for m in PUSH_MOMENTS}
     print(json.dumps(out, indent=None if args.json else 2))
     return 0
 

@@ -130,13 +130,14 @@ def plant_only(scenario: Scenario, duration: float) -> dict:
     plant.SetVelocities(plant_context, np.zeros(plant.num_velocities()))
     simulator.Initialize()
     build = time.perf_counter() - start
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     simulator.AdvanceTo(duration)
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     x = logger.FindLog(simulator.get_context()).data().T
     return {
         "build_s": build,
         "wall_s": wall,
+        "cpu_s": cpu,
         "max_joint_error_deg": _joint_error_deg(model.q_index, q_d[None, :], x),
         "pelvis_drift_m": float(np.linalg.norm(x[-1, 4:7] - x[0, 4:7])),
     }
@@ -232,9 +233,15 @@ def tick_profile(station, x: np.ndarray, desired: np.ndarray, calls: int) -> dic
     measured by wrapping them on the instance; ``rest`` is the remainder of the tick (port
     Evals, error and gains, inverse dynamics, clamping, cache bookkeeping)."""
     controller = station.controller
-    names = ("_jacobian", "_bias", "_consistent_acceleration", "_distribute", "_left_share")
+    # name -> (the object, its method) the tick calls through an attribute.
+    parts = {
+        "consistent_acceleration": (controller._accelerations, "accelerations"),
+        "distribute": (controller._wrenches, "distribute"),
+        "left_share": (controller, "_left_share"),
+    }
+    names = tuple(parts)
     spent = {name: 0 for name in names}
-    originals = {name: getattr(controller, name) for name in names}
+    originals = {name: getattr(obj, attr) for name, (obj, attr) in parts.items()}
 
     def wrap(name, fn):
         def timed(*args, **kwargs):
@@ -245,8 +252,8 @@ def tick_profile(station, x: np.ndarray, desired: np.ndarray, calls: int) -> dic
 
         return timed
 
-    for name in names:
-        setattr(controller, name, wrap(name, originals[name]))
+    for name, (obj, attr) in parts.items():
+        setattr(obj, attr, wrap(name, originals[name]))
     try:
         ctx = controller.CreateDefaultContext()
         state_value = controller.GetInputPort("estimated_state").FixValue(ctx, x)
@@ -267,10 +274,10 @@ def tick_profile(station, x: np.ndarray, desired: np.ndarray, calls: int) -> dic
             if i >= 20:
                 rows.append([spent[n] for n in names] + [total])
     finally:
-        for name in names:
-            delattr(controller, name)  # back to the class's methods
+        for obj, attr in parts.values():
+            delattr(obj, attr)  # back to the class's methods
     med = np.median(np.array(rows), axis=0) / 1e3
-    out = {name.lstrip("_"): round(float(v), 1) for name, v in zip(names, med[:-1], strict=True)}
+    out = {name: round(float(v), 1) for name, v in zip(names, med[:-1], strict=True)}
     out["tick_total"] = round(float(med[-1]), 1)
     top = out["consistent_acceleration"] + out["distribute"] + out["left_share"]
     out["rest"] = round(out["tick_total"] - top, 1)
@@ -289,6 +296,10 @@ def main() -> int:
         parser.error("--duration must be > 0 and --calls >= 1")
 
     scenario = Scenario()
+    # This benchmark times ComputedTorqueController's tick and its internals (the
+    # whole-body QP, now the default, has benchmarks/bench_qp.py).
+    scenario.controller.mode = "computed_torque"
+    scenario.sensors.mode = "perfect"  # the controller alone, on the exact state
     closed = closed_loop(scenario, args.duration)
     ceiling = plant_only(scenario, args.duration)
     station = closed["station"]

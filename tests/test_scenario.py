@@ -28,7 +28,7 @@ def test_override_keeps_other_fields(tmp_path):
 def test_caller_defaults_are_not_modified():
     base = Scenario()
     load_scenario(data="controller: {mode: pd_gravity}", defaults=base)
-    assert base.controller.mode == "computed_torque"
+    assert base.controller.mode == "whole_body_qp"  # the default, not pd_gravity
 
 
 @pytest.mark.parametrize(

@@ -1,0 +1,286 @@
+"""WholeBodyQpController on its own: FixValue the inputs, Eval, check the physics.
+
+The physics checks do not reuse the controller's algebra: the output torques are fed
+to the constrained forward dynamics (stance soles held still) computed here from M,
+C v - tau_g, the joint damping and the sole Jacobians.
+"""
+
+import numpy as np
+import pytest
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from atlas_drake.control.whole_body_qp import (
+    DIAGNOSTIC_NAMES,
+    SOLVER_QP,
+    SOLVER_QP_FAILED,
+    WholeBodyQpController,
+    rotation_error,
+    stance_wrench_feasible,
+)
+from atlas_drake.robot.contact import SOLE, SupportMode
+from atlas_drake.sim.scenario import Scenario, ScenarioError, load_scenario
+
+G = 9.81
+
+
+def _diag(values):
+    return dict(zip(DIAGNOSTIC_NAMES, values, strict=True))
+
+
+def _make(atlas, scenario=None):
+    config = (scenario or Scenario()).controller
+    dut = WholeBodyQpController(atlas.plant, atlas.model, config, atlas.q_nominal)
+    return dut, dut.CreateDefaultContext()
+
+
+def _fix(dut, ctx, x, desired, support):
+    dut.GetInputPort("estimated_state").FixValue(ctx, x)
+    dut.GetInputPort("desired_state").FixValue(ctx, desired)
+    dut.GetInputPort("support_mode").FixValue(ctx, [float(support)])
+
+
+def _at_rest(atlas, q=None):
+    q = atlas.q_nominal if q is None else q
+    return np.concatenate([q, np.zeros(atlas.plant.num_velocities())])
+
+
+def _hold(atlas, q=None):
+    q = atlas.q_nominal if q is None else q
+    return np.concatenate([q[atlas.model.q_index], np.zeros(30)])
+
+
+def _forward_dynamics(atlas, x, u, stance):
+    """(v', [F_S per stance sole, at So in S]) under torques u with the soles held."""
+    plant, m = atlas.plant, atlas.model
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositionsAndVelocities(ctx, x)
+    M = plant.CalcMassMatrix(ctx)
+    v = x[plant.num_positions() :]
+    h = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
+    for name in m.joint_names:
+        joint = plant.GetJointByName(name, m.instance)
+        h[joint.velocity_start()] += joint.default_damping() * v[joint.velocity_start()]
+    kV, W = JacobianWrtVariable.kV, plant.world_frame()
+    Js, bias = [], []
+    for side in stance:
+        S = m.sole_frame(plant, side)
+        Js.append(plant.CalcJacobianSpatialVelocity(ctx, kV, S, np.zeros(3), W, S))
+        bias.append(plant.CalcBiasSpatialAcceleration(ctx, kV, S, np.zeros(3), W, S).get_coeffs())
+    nv, k = plant.num_velocities(), 6 * len(stance)
+    Jc = np.vstack(Js)
+    KKT = np.block([[M, -Jc.T], [Jc, np.zeros((k, k))]])
+    rhs = np.concatenate([plant.MakeActuationMatrix() @ u - h, -np.concatenate(bias)])
+    sol = np.linalg.solve(KKT, rhs)
+    return sol[:nv], [sol[nv + 6 * i : nv + 6 * i + 6] for i in range(len(stance))]
+
+
+def test_standing_torques_hold_the_robot_with_feasible_contact_wrenches(atlas):
+    dut, ctx = _make(atlas)
+    x = _at_rest(atlas)
+    _fix(dut, ctx, x, _hold(atlas), SupportMode.DOUBLE)
+    u = dut.GetOutputPort("actuation").Eval(ctx)
+    d = _diag(dut.GetOutputPort("diagnostics").Eval(ctx))
+    assert d["qp_status"] == 1 and d["solver"] == SOLVER_QP and d["feasible"] == 1.0
+    assert d["qp_solve_failures"] == 0
+    vdot, (F_l, F_r) = _forward_dynamics(atlas, x, u, ("left", "right"))
+    # At the posture it is asked to hold, the robot does not accelerate...
+    assert np.abs(vdot).max() < 1e-2  # [rad/s^2, m/s^2]: the regularisation's shrinkage
+    # ... and the soles carry its weight, each with its CoP inside the sole.
+    mass = atlas.plant.CalcTotalMass(atlas.plant.CreateDefaultContext())
+    assert F_l[5] + F_r[5] == pytest.approx(mass * G, rel=1e-3)
+    for F in (F_l, F_r):
+        assert F[5] > 0.3 * mass * G
+        cop_x, cop_y = -F[1] / F[5], F[0] / F[5]
+        assert abs(cop_x) < 0.5 * SOLE.length and abs(cop_y) < 0.5 * SOLE.width
+    # The diagnostics report the same implied wrenches (independent physics above).
+    np.testing.assert_allclose([d[f"left_{c}"] for c in ("f_x", "f_y", "f_z")], F_l[3:], atol=1e-6)
+    np.testing.assert_allclose([d[f"right_{c}"] for c in ("tau_x", "tau_y")], F_r[:2], atol=1e-6)
+    assert d["com_error"] < 1e-9 and d["pelvis_orientation_error"] < 1e-9
+    assert d["residual"] < 1e-6
+    assert np.all(np.abs(u) <= atlas.model.effort_limits)
+
+
+def test_single_support_moves_the_com_toward_the_stance_sole_within_the_sole(atlas):
+    """Standing on the left sole with the CoM between the feet: the robot must fall
+    toward the right; the QP asks for what the left sole can give (CoP inside it),
+    so the implied wrench stays feasible and the CoM task reports what it misses."""
+    dut, ctx = _make(atlas)
+    x = _at_rest(atlas)
+    _fix(dut, ctx, x, _hold(atlas), SupportMode.LEFT)
+    u = dut.GetOutputPort("actuation").Eval(ctx)
+    d = _diag(dut.GetOutputPort("diagnostics").Eval(ctx))
+    assert d["qp_status"] == 1 and d["feasible"] == 1.0
+    assert d["left_in_stance"] == 1.0 and d["right_in_stance"] == 0.0
+    _, (F_l,) = _forward_dynamics(atlas, x, u, ("left",))
+    margin = d["left_cop_margin"]
+    assert margin >= -1e-6
+    # The CoM cannot be held where it is: the CoM acceleration task is not met.
+    assert d["com_accel_task_error"] > 0.1  # [m/s^2]
+    assert -F_l[1] / F_l[5] == pytest.approx(d["left_cop_x"], abs=1e-6)
+
+
+def test_impossible_com_demand_is_reported_not_hidden(atlas):
+    """A commanded CoM 0.3 m ahead (a torso bent far forward) with a heavy CoM weight:
+    the contacts stay feasible, and the CoM error and unmet acceleration are reported."""
+    scenario = Scenario()
+    scenario.controller.whole_body_qp.com_weight = 1e4
+    dut, ctx = _make(atlas, scenario)
+    q = atlas.q_nominal.copy()
+    desired = _hold(atlas)
+    desired[atlas.model.index("back_bky")] = 0.9  # torso pitched forward
+    _fix(dut, ctx, _at_rest(atlas, q), desired, SupportMode.DOUBLE)
+    d = _diag(dut.GetOutputPort("diagnostics").Eval(ctx))
+    assert d["qp_status"] == 1
+    assert d["com_error_x"] > 0.1
+    assert d["com_accel_task_error"] > 1.0  # [m/s^2] asked and not given
+    assert d["feasible"] == 1.0  # what it does give, the soles can give
+    assert min(d["left_cop_margin"], d["right_cop_margin"]) < 0.01  # at the toes' edge
+
+
+def test_infeasible_torque_limits_fail_the_solve_hold_the_last_torques_and_count(atlas):
+    scenario = Scenario()
+    scenario.controller.effort_limit_scale = 0.01  # cannot hold the robot up
+    dut, ctx = _make(atlas, scenario)
+    _fix(dut, ctx, _at_rest(atlas), _hold(atlas), SupportMode.DOUBLE)
+    u = dut.GetOutputPort("actuation").Eval(ctx)
+    d = _diag(dut.GetOutputPort("diagnostics").Eval(ctx))
+    assert d["qp_status"] < 0 and d["solver"] == SOLVER_QP_FAILED
+    assert d["qp_solve_failures"] == 1 and dut.solve_failures == 1
+    np.testing.assert_array_equal(u, np.zeros(30))  # no earlier torques: zeros held
+    # The diagnostics judge the torques actually sent (zeros), not a QP solution.
+    _, (F_l, F_r) = _forward_dynamics(atlas, _at_rest(atlas), u, ("left", "right"))
+    np.testing.assert_allclose([d["left_f_z"], d["right_f_z"]], [F_l[5], F_r[5]], rtol=1e-9)
+    assert d["residual"] != d["residual"]  # NaN: no QP solution this tick
+    # A second tick fails too and is counted.
+    x = _at_rest(atlas)
+    x[-1] = 1e-3
+    dut.GetInputPort("estimated_state").FixValue(ctx, x)
+    ctx.SetTime(0.001)
+    assert _diag(dut.GetOutputPort("diagnostics").Eval(ctx))["qp_solve_failures"] == 2
+
+
+def test_rotation_error_is_the_rotation_vector():
+    from pydrake.math import RotationMatrix
+
+    for axis, angle in (([0, 0, 1], 0.3), ([1, 1, 0], 1.2), ([0, 1, 0], 3.0), ([1, 0, 0], 0.0)):
+        a = np.array(axis, float) / np.linalg.norm(axis)
+        from pydrake.common.eigen_geometry import AngleAxis
+
+        R = RotationMatrix(AngleAxis(angle, a)).matrix()
+        np.testing.assert_allclose(rotation_error(R), angle * a, atol=1e-9)
+
+
+def test_whole_body_qp_is_the_default_and_its_config_is_validated():
+    assert Scenario().controller.mode == "whole_body_qp"
+    with pytest.raises(ScenarioError, match=r"whole_body_qp.com_weight must be in \[0, 10000\]"):
+        load_scenario(data="controller: {whole_body_qp: {com_weight: -1.0}}")
+    with pytest.raises(ScenarioError, match=r"whole_body_qp.force_weight must be in \(0, 1\]"):
+        load_scenario(data="controller: {whole_body_qp: {force_weight: 0.0}}")
+    with pytest.raises(ScenarioError, match="whole_body_qp.com_kp must be finite"):
+        load_scenario(data="controller: {whole_body_qp: {com_kp: .nan}}")
+
+
+def test_solve_period_holds_the_last_solution_between_solves(atlas):
+    scenario = Scenario()
+    scenario.controller.whole_body_qp.solve_period = 0.002
+    dut, ctx = _make(atlas, scenario)
+    x = _at_rest(atlas)
+    _fix(dut, ctx, x, _hold(atlas), SupportMode.DOUBLE)
+    diagnostics = dut.GetOutputPort("diagnostics")
+    first = _diag(diagnostics.Eval(ctx))
+    assert first["qp_held"] == 0.0
+    x2 = x.copy()
+    x2[-1] = 0.1  # a new state 1 ms later: held
+    dut.GetInputPort("estimated_state").FixValue(ctx, x2)
+    ctx.SetTime(0.001)
+    assert _diag(diagnostics.Eval(ctx))["qp_held"] == 1.0
+    u_held = dut.GetOutputPort("actuation").Eval(ctx).copy()
+    ctx.SetTime(0.002)  # a period later: solved again, for the new state
+    dut.GetInputPort("estimated_state").FixValue(ctx, x2)
+    assert _diag(diagnostics.Eval(ctx))["qp_held"] == 0.0
+    assert not np.array_equal(dut.GetOutputPort("actuation").Eval(ctx), u_held)
+    assert len(dut.stage_times_us) == 2
+
+
+def test_standing_robot_survives_a_25_n_s_push_on_the_torso():
+    """Closed loop (build_station, the scenario's disturbance): 250 N for 0.1 s forward
+    on the utorso; the robot stands, the CoM comes back near its target."""
+    from atlas_drake.control.whole_body_qp import WholeBodyQpController as Dut
+    from atlas_drake.sim.disturbances import Disturbance
+    from atlas_drake.sim.station import build_station, make_simulator
+
+    scenario = Scenario()
+    scenario.disturbances = [
+        Disturbance(time=0.2, duration=0.1, body="utorso", force=[250.0, 0.0, 0.0])
+    ]
+    station = build_station(scenario)
+    assert isinstance(station.controller, Dut)
+    simulator = make_simulator(station)
+    simulator.AdvanceTo(1.5)
+    context = simulator.get_context()
+    _, x = station.log("state", context)
+    t, d = station.log("diagnostics", context)
+    _, wrench = station.log("disturbance_wrench", context)
+    assert wrench[:, 3].max() == pytest.approx(250.0)  # the push was applied
+    col = {n: i for i, n in enumerate(DIAGNOSTIC_NAMES)}
+    assert x[:, 6].min() > 0.8  # the pelvis stays up
+    assert d[:, col["com_error"]].max() > 0.005  # the push moved the CoM ...
+    assert d[-1, col["com_error"]] < 0.01  # ... and it came back
+    assert d[:, col["feasible"]].min() == 1.0
+    assert d[-1, col["qp_solve_failures"]] == 0
+
+
+def test_make_controller_picks_the_controller_by_mode(atlas):
+    from atlas_drake.control.computed_torque import ComputedTorqueController
+    from atlas_drake.sim.station import make_controller
+
+    for mode, cls in (
+        ("whole_body_qp", WholeBodyQpController),
+        ("computed_torque", ComputedTorqueController),
+        ("pd_gravity", ComputedTorqueController),
+    ):
+        config = Scenario().controller
+        config.mode = mode
+        dut = make_controller(atlas.plant, atlas.model, config, atlas.q_nominal)
+        assert type(dut) is cls
+        names = [dut.get_input_port(i).get_name() for i in range(dut.num_input_ports())]
+        assert names == ["estimated_state", "desired_state", "desired_acceleration", "support_mode"]
+        assert dut.GetOutputPort("diagnostics").size() == len(dut.diagnostic_names)
+
+
+def test_double_support_with_the_com_over_one_sole_nearly_unloads_the_other(atlas):
+    """The CoM over the left sole's centre in double support: the right foot's force
+    regularisation (its load share 0) unloads it (as before a lift-off) and the left
+    one carries the weight; the implied wrenches are feasible."""
+    from atlas_drake.kinematics.posture import PostureSolver, PostureTasks, sole_poses
+
+    plant, m = atlas.plant, atlas.model
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositions(ctx, atlas.q_nominal)
+    soles = sole_poses(plant, ctx, m)
+    q = PostureSolver(plant, m).solve(
+        atlas.q_nominal, PostureTasks(soles, soles["left"].translation()[:2])
+    )
+    dut, dctx = _make(atlas)
+    x = _at_rest(atlas, q)
+    _fix(dut, dctx, x, _hold(atlas, q), SupportMode.DOUBLE)
+    u = dut.GetOutputPort("actuation").Eval(dctx)
+    d = _diag(dut.GetOutputPort("diagnostics").Eval(dctx))
+    _, (F_l, F_r) = _forward_dynamics(atlas, x, u, ("left", "right"))
+    mass = plant.CalcTotalMass(ctx)
+    assert F_l[5] > 0.97 * mass * G and 0.0 <= F_r[5] < 0.03 * mass * G
+    assert d["feasible"] == 1.0
+
+
+def test_stance_wrench_feasibility():
+    mu = 0.7
+    assert stance_wrench_feasible(np.zeros(6), mu)  # unloaded: the cone's apex
+    assert stance_wrench_feasible(np.array([0, 0, 0, 0, 0, -1e-4]), mu)  # round-off
+    assert not stance_wrench_feasible(np.array([0, 0, 0, 0, 0, -1.0]), mu)  # pulls
+    assert not stance_wrench_feasible(np.array([0, 0, 0, 0.5, 0, 1e-4]), mu)  # slides
+    hx = 0.5 * SOLE.length
+    on_toe = np.array([0, -hx * 100.0, 0, 0, 0, 100.0])  # CoP on the toe edge
+    assert stance_wrench_feasible(on_toe, mu)
+    assert not stance_wrench_feasible(on_toe * [1, 1.001, 1, 1, 1, 1], mu)  # beyond it
+    assert stance_wrench_feasible(np.array([0, -hx * 0.005, 0, 0.0035, 0, 0.005]), mu)
+    assert not stance_wrench_feasible(np.array([0, 0, 0, 71.0, 0, 100.0]), mu)  # mu
