@@ -106,6 +106,9 @@ def synthetic_trace(joint_names, effort_limits, plant_state_names, seed=0) -> Tr
     target_names = [f"{j}_q_d" for j in joint_names] + [f"{j}_v_d" for j in joint_names]
     signals = {
         "state": Signal(t, state, tuple(plant_state_names)),
+        "estimated_state": Signal(
+            t, state + 1e-4 * rng.normal(size=state.shape), tuple(plant_state_names)
+        ),
         "actuation": Signal(t, tau, tuple(joint_names)),
         "targets": Signal(t, targets, tuple(target_names)),
         "diagnostics": Signal(t, rng.normal(size=(n, len(DIAGNOSTIC_NAMES))), DIAGNOSTIC_NAMES),

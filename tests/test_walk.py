@@ -102,7 +102,7 @@ def _interrupted_walk(tmp_path, monkeypatch, target, attribute, calls: int):
 def test_an_interrupt_at_any_instant_still_writes_the_run_folder(
     tmp_path, monkeypatch, attribute, calls
 ):
-    from atlas_drake.control.computed_torque import ComputedTorqueController
+    from atlas_drake.control.whole_body_qp import WholeBodyQpController
     from atlas_drake.control.smoother import TargetSmoother
     from atlas_drake.planning.planner import GaitPlanner
     from atlas_drake.sim import walk as walk_module
@@ -110,7 +110,7 @@ def test_an_interrupt_at_any_instant_still_writes_the_run_folder(
     if attribute == "monitor":
         target, attribute = walk_module._Monitor, "__call__"
     else:
-        target = {"_solve": ComputedTorqueController, "_calc_now": TargetSmoother}.get(
+        target = {"_solve": WholeBodyQpController, "_calc_now": TargetSmoother}.get(
             attribute, GaitPlanner
         )
     result, folder = _interrupted_walk(tmp_path, monkeypatch, target, attribute, calls)
