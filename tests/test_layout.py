@@ -85,6 +85,7 @@ def test_drake_free_vocabulary():
     for module in (
         "atlas_drake.robot.contact",
         "atlas_drake.planning.plan",
+        "atlas_drake.planning.footsteps",
         "atlas_drake.safety.polygon",
         "atlas_drake.safety.status",
         "atlas_drake.learning",

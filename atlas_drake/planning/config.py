@@ -4,9 +4,81 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from atlas_drake.kinematics.posture import SwingPlan
-from atlas_drake.validation import Range, check_choice, check_ranges, positive
+from atlas_drake.validation import Range, check, check_choice, check_ranges, positive
 
 ACTION_MAPS = ("com_jacobian", "thesis")
+
+
+@dataclass
+class GoalConfig:
+    """Where the walk ends: the feet midpoint's pose in the world frame (the robot
+    starts at the origin facing +x), feet side by side."""
+
+    x: float = 0.0  # [m]
+    y: float = 0.0  # [m]
+    yaw: float = 0.0  # heading, counter-clockwise from +x [deg]
+
+    RANGES: ClassVar[dict] = {
+        "x": Range(-20.0, 20.0, "m"),
+        "y": Range(-20.0, 20.0, "m"),
+        "yaw": Range(-180.0, 180.0, "deg"),
+    }
+
+
+@dataclass
+class FootstepLimits:
+    """The footstep planner's limits (``planning.footsteps``).
+
+    Measured on the model with ``kinematics.posture.PostureSolver`` (the nominal crouch,
+    pelvis at its nominal height and upright at the stance sole's heading, the CoM on
+    the stance sole, on the landing sole and midway; a posture counts when every leg
+    joint stays 0.05 rad inside its limits and the knees bent by 0.2 rad):
+    - forward/backward reach (landing sole centre relative to the stance sole, x):
+      solvable from -0.17 to +0.17 m (-0.20 m and +0.18 m fail); the legs other than
+      the hip yaw keep 0.26 rad of margin at +-0.15 m;
+    - stance width (lateral distance of the sole centres, nominal 0.226 m): solvable to
+      0.35 m (0.38 m fails), 0.22 rad of margin at 0.35 m;
+    - turn: the hip yaw ``*_leg_hpz`` ranges from -0.174 (inward) to +0.787 rad
+      (outward); with the pelvis at the stance sole's heading an outward turn of the
+      landing sole keeps 0.158 rad of hpz margin at 36 deg (0.089 at 40 deg; 45 deg
+      fails), an inward turn fails past 5 deg.
+    The per-step moves below are what the static gait walks (``step_length`` 0.12 m).
+    """
+
+    max_forward: float = 0.12  # forward move of the implied feet midpoint per step [m]
+    max_backward: float = 0.10  # backward move per step [m]
+    max_side: float = 0.08  # sideways move per step [m]
+    max_turn: float = 0.63  # outward turn of a landing sole (36 deg; hpz margin 0.16) [rad]
+    max_turn_in: float = 0.0  # inward turn of a landing sole (measured: fails past 5 deg) [rad]
+    reach_forward: float = 0.15  # landing sole centre ahead of the stance sole, at most [m]
+    reach_backward: float = 0.15  # landing sole centre behind the stance sole, at most [m]
+    min_width: float = 0.18  # lateral distance of the sole centres, at least [m]
+    max_width: float = 0.32  # ... at most [m]
+    min_gap: float = 0.03  # the soles' rectangles apart by this, landing and swing [m]
+    max_steps: int = 100  # longest plan [-]
+
+    RANGES: ClassVar[dict] = {
+        "max_forward": positive(0.17, "m"),
+        "max_backward": positive(0.17, "m"),
+        "max_side": positive(0.12, "m"),
+        "max_turn": positive(0.7, "rad"),  # 0.7: 40 deg, past it the hip yaw margin is gone
+        "max_turn_in": Range(0.0, 0.09, "rad"),  # 5 deg measured
+        "reach_forward": positive(0.17, "m"),
+        "reach_backward": positive(0.17, "m"),
+        "min_width": Range(0.14, 0.3, "m"),  # 0.14: the inner edges 1 cm apart
+        "max_width": Range(0.2, 0.35, "m"),
+        "min_gap": Range(0.0, 0.1, "m"),
+        "max_steps": Range(1, 1000),
+    }
+
+    def validate(self, section: str = "gait.footsteps") -> "FootstepLimits":
+        """Raise ScenarioError on a value that cannot be used; return self."""
+        check_ranges(section, self)
+        check(
+            self.min_width < self.max_width,
+            f"{section}.min_width must be less than {section}.max_width",
+        )
+        return self
 
 
 @dataclass
@@ -42,6 +114,10 @@ class GaitConfig:
     # Touch-down is looked for once this fraction of the swing path is done [-]:
     touchdown_search_fraction: float = 0.5
     thesis_limit_margin: float = 0.05  # the thesis map keeps this far off joint limits [rad]
+    # Walk to this feet-midpoint pose (``planning.footsteps``) instead of ``steps``
+    # straight steps of ``step_length``; None: the straight walk.
+    goal: GoalConfig | None = None
+    footsteps: FootstepLimits = field(default_factory=FootstepLimits)  # the plan's limits
 
     RANGES: ClassVar[dict] = {
         "steps": Range(0, 1000),
@@ -72,6 +148,9 @@ class GaitConfig:
         check_choice(f"{section}.action_map", self.action_map, ACTION_MAPS)
         check_ranges(section, self)
         self.swing.validate(f"{section}.swing")
+        self.footsteps.validate(f"{section}.footsteps")
+        if self.goal is not None:
+            check_ranges(f"{section}.goal", self.goal)
         return self
 
 
