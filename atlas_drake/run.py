@@ -1,4 +1,5 @@
-"""Atlas walks forward statically under the hybrid controller, in Drake.
+"""Atlas walks statically under the hybrid controller, in Drake: forward (--steps), or to
+a goal pose of its feet midpoint (--goal X Y YAW) with turns, side and backward steps.
 
 Pre-trains the three Q-learning agents with the curriculum (or loads them with
 --weights), builds the diagram (plant, computed-torque controller, gait planner,
@@ -18,7 +19,7 @@ from pathlib import Path
 
 from atlas_drake.cli import OneLineParser
 from atlas_drake.control.config import CONTROLLER_MODES
-from atlas_drake.planning.config import ACTION_MAPS
+from atlas_drake.planning.config import ACTION_MAPS, GoalConfig
 from atlas_drake.sim.scenario import ScenarioError, load_scenario
 
 RUNS_DIR = Path("runs")
@@ -47,6 +48,14 @@ def parse_args(argv=None) -> argparse.Namespace:
         help="one scenario value, e.g. --set gait.step_length=0.15 (repeatable; applied last)",
     )
     parser.add_argument("--steps", type=int, help="number of steps to walk (default 6)")
+    parser.add_argument(
+        "--goal",
+        type=float,
+        nargs=3,
+        metavar=("X", "Y", "YAW"),
+        help="walk to this pose of the feet midpoint (m, m, deg; the robot starts at the "
+        "origin facing +x) and stand there, feet side by side (instead of --steps)",
+    )
     parser.add_argument("--seed", type=int, help="random seed (default: the scenario's, 0)")
     parser.add_argument("--out", help="run folder (default: a new timestamped folder in runs/)")
     parser.add_argument("--action-map", choices=ACTION_MAPS, help="action map")
@@ -62,15 +71,20 @@ def parse_args(argv=None) -> argparse.Namespace:
 def make_scenario(args):
     """The scenario with the command line's overrides; raises ScenarioError."""
     scenario = load_scenario(args.scenario, data=args.scenario_text, assignments=args.set)
+    if args.steps is not None and args.goal is not None:
+        raise ScenarioError("--steps and --goal exclude each other (the plan sets the steps)")
     if args.steps is not None:
         scenario.gait.steps = args.steps
+    if args.goal is not None:
+        x, y, yaw = args.goal
+        scenario.gait.goal = GoalConfig(x, y, yaw)
     if args.seed is not None:
         scenario.random_seed = args.seed
     if args.action_map is not None:
         scenario.gait.action_map = args.action_map
     if args.controller is not None:
         scenario.controller.mode = args.controller
-    if scenario.gait.steps < 1:
+    if scenario.gait.steps < 1 and scenario.gait.goal is None:
         raise ScenarioError("--steps must be at least 1")
     return scenario.validate()
 
@@ -124,6 +138,12 @@ def main(argv=None) -> int:
         print("interrupted before the simulation started", file=sys.stderr)
         return 130
     s = result.summary
+    if s.get("goal") is not None:
+        print(
+            f"goal ({s['goal'][0]:.3f}, {s['goal'][1]:.3f}, {s['goal'][2]:.1f} deg) by "
+            f"{s['footstep_strategy']}: final pose error {s['final_position_error_m'] * 1000:.1f}"
+            f" mm, {s['final_yaw_error_deg']:.2f} deg"
+        )
     print(
         f"{s['steps_completed']}/{s['steps_requested']} steps, distance {s['distance_m']:.3f} m, "
         f"fell: {s['fell']}, min support margin {s['min_support_margin_m'] * 1000:.1f} mm, "

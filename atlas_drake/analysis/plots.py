@@ -7,6 +7,8 @@ with the Agg canvas, no pyplot state):
 
 - ``plot_footprints`` (footprints.png): top view of every footprint, each phase's
   support polygon, the measured and the commanded CoM path.
+- ``plot_footsteps`` (footsteps.png): the planned footholds against the soles reached,
+  each with its heading; the goal against the final feet midpoint.
 - ``plot_shift_paths`` (com_shift_paths.png): the thesis' Fig. 34: the CoM path of the
   first and of the last SHIFT on the feet, with the straight path to the goal.
 - ``plot_margin`` (support_margin.png): the support margin over time, phases shaded.
@@ -30,8 +32,11 @@ What the plots read. Signals: ``state`` (columns ``<joint>_q``), ``actuation``,
   phase change (com_shift_paths.png needs it: SHIFT records and their goal_xy). The
   phase spans (support polygons, shading) come from planner_status ``phase``, else
   from these records; the stance foot of a SWING from the ``support_mode`` signal;
-- ``steps``: ``[{"index", "swing", "stance", "touchdown_time", "step_length_m", ...}]``
-  (optional: the step count in titles);
+- ``steps``: ``[{"index", "swing", "stance", "touchdown_time", "step_length_m",
+  "landing_xy", "landing_yaw", "planned", ...}]`` (optional: the step count in titles;
+  footsteps.png needs it);
+- ``footsteps``: ``{"start": [[side, x, y, yaw]] * 2, "steps": [[side, x, y, yaw]],
+  "goal": [x, y, yaw] or None, "strategy"}``, the footstep plan (footsteps.png needs it);
 - ``episodes``: ``[{"agent", "start_time", "end_time", "steps", "episode_return",
   "reached_goal"}]`` (agent_returns.png needs it);
 - ``penalty_band_width`` [m] (optional, default 0.02).
@@ -623,8 +628,76 @@ def plot_returns(trace: Trace) -> Figure:
 
 
 #: File name -> figure function, in the order ``save_all`` writes them.
+def plot_footsteps(trace: Trace) -> Figure:
+    """Top view: the planned footholds (dashed) against the soles reached at each
+    touch-down (solid), each with its heading, and the goal against the final feet
+    midpoint (the last phase change)."""
+    sole = _sole(trace)
+    plan = _meta(trace, "footsteps")
+    steps = _meta(trace, "steps")
+    if not plan or not plan.get("steps"):
+        raise MissingTraceData("trace.meta has no footstep plan")
+    fig = _figure(figsize=(8.0, 6.5))
+    ax = fig.add_subplot(1, 1, 1)
+    arrow = 0.6 * sole.length
+    start = {side: (x, y, yaw) for side, x, y, yaw in plan["start"]}
+    for i, (side, x, y, yaw) in enumerate(plan["steps"]):
+        label = f"planned {side}" if i < 2 else None
+        _draw_sole(ax, (x, y, yaw), sole, side, arrow, "--", label)
+        ax.annotate(str(i + 1), (x, y), fontsize=7, color=SIDE_COLORS[side], ha="center")
+    for side, pose in start.items():
+        _draw_sole(ax, pose, sole, side, arrow, ":", f"start {side}")
+    for i, s in enumerate(steps):
+        pose = (s["landing_xy"][0], s["landing_xy"][1], s["landing_yaw"])
+        _draw_sole(
+            ax, pose, sole, s["swing"], arrow, "-", f"reached {s['swing']}" if i < 2 else None
+        )
+    title = f"footsteps: {len(steps)}/{len(plan['steps'])} steps ({plan.get('strategy', '')})"
+    phases = _meta(trace, "phases")
+    if plan.get("goal") is not None:
+        gx, gy, gyaw = plan["goal"]
+        ax.plot(gx, gy, "*", color="k", ms=12, label="goal")
+        ax.arrow(gx, gy, arrow * np.cos(gyaw), arrow * np.sin(gyaw), color="k", width=0.003)
+        if phases:
+            left, right = phases[-1]["left"], phases[-1]["right"]
+            x, y = 0.5 * (left[0] + right[0]), 0.5 * (left[1] + right[1])
+            yaw = np.arctan2(np.sin(left[2]) + np.sin(right[2]), np.cos(left[2]) + np.cos(right[2]))
+            ax.plot(x, y, "o", color="k", mfc="none", ms=9, label="final feet midpoint")
+            err = np.hypot(x - gx, y - gy)
+            dyaw = np.degrees(np.remainder(yaw - gyaw + np.pi, 2 * np.pi) - np.pi)
+            title += f"\nfinal pose error {err * 1000:.1f} mm, {abs(dyaw):.1f} deg"
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    _top_view(ax, title)
+    fig.tight_layout()
+    return fig
+
+
+def _draw_sole(ax, pose, sole, side, arrow, style, label):
+    """One sole's outline (line style ``style``) and an arrow along its heading."""
+    ax.add_patch(
+        Polygon(
+            sole_rectangle(pose, sole),
+            closed=True,
+            fill=False,
+            lw=1.0,
+            ls=style,
+            ec=SIDE_COLORS[side],
+            label=label,
+        )
+    )
+    x, y, yaw = pose
+    ax.plot(
+        [x, x + arrow * np.cos(yaw)],
+        [y, y + arrow * np.sin(yaw)],
+        ls=style,
+        color=SIDE_COLORS[side],
+        lw=0.8,
+    )
+
+
 FIGURES = {
     "footprints.png": plot_footprints,
+    "footsteps.png": plot_footsteps,
     "com_shift_paths.png": plot_shift_paths,
     "support_margin.png": plot_margin,
     "tracking_errors.png": plot_tracking,

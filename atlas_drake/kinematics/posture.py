@@ -25,7 +25,7 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from atlas_drake.kinematics.motion import JointPath, swing_path
+from atlas_drake.kinematics.motion import JointPath, smoothstep5, swing_path
 from atlas_drake.robot.contact import SIDES, other_side
 from atlas_drake.robot.model import AtlasModel, com_position
 from atlas_drake.validation import Range, check_ranges, positive
@@ -238,15 +238,30 @@ class SwingSolePath:
     ``motion.swing_path`` from ``p_start`` to the landing point (z = -landing_depth)
     over ``plan.duration``, then a straight probe down by ``plan.probe_depth`` over
     ``plan.probe_duration`` (touch-down is found by contact force even where the floor
-    is lower than expected). The sole keeps its start orientation ``R_WS``.
+    is lower than expected). The sole keeps its start orientation ``R_WS``, or, given a
+    landing yaw ``yaw_land`` [rad], turns about the world z to it while it moves over
+    the ground (the middle third of the path, with the same time law), lifted.
     """
 
-    def __init__(self, X_WS_start: RigidTransform, p_W_land, plan: SwingPlan, t0: float):
+    def __init__(
+        self,
+        X_WS_start: RigidTransform,
+        p_W_land,
+        plan: SwingPlan,
+        t0: float,
+        yaw_land: float | None = None,
+    ):
         self.R_WS = X_WS_start.rotation()
         self.p_start = X_WS_start.translation().copy()
         self.p_end = np.array([p_W_land[0], p_W_land[1], -plan.landing_depth])
         self.plan, self.t0 = plan, float(t0)
         self.end_time = self.t0 + plan.duration + plan.probe_duration
+        self.turn = 0.0
+        if yaw_land is not None:
+            R = self.R_WS.matrix()
+            self.turn = float(
+                np.remainder(yaw_land - np.arctan2(R[1, 0], R[0, 0]) + np.pi, 2 * np.pi) - np.pi
+            )
 
     def pose(self, t: float) -> RigidTransform:
         plan, tau = self.plan, t - self.t0
@@ -257,7 +272,11 @@ class SwingSolePath:
         else:
             s = min((tau - plan.duration) / plan.probe_duration, 1.0)
             p = self.p_end - np.array([0.0, 0.0, plan.probe_depth * s])
-        return RigidTransform(self.R_WS, p)
+        if self.turn == 0.0:
+            return RigidTransform(self.R_WS, p)
+        s = min(max(3.0 * tau / plan.duration - 1.0, 0.0), 1.0)
+        R = RotationMatrix.MakeZRotation(smoothstep5(s)[0] * self.turn) @ self.R_WS
+        return RigidTransform(R, p)
 
 
 def place_on_sole(solver: PostureSolver, q: np.ndarray, side: str, X_WS: RigidTransform):

@@ -9,6 +9,8 @@ plant context at the measured state). Two maps share the ``ActionMap`` protocol:
   (``PostureSolver.com_step``): the CoM moves by the displacement with the stance soles
   fixed, the pelvis upright and at the nominal height; in single support only the
   stance leg and the base move.
+  In a walk to a goal the displacement's axes are those of the compass frame
+  (``heading``: the stance sole's yaw) and the pelvis keeps ``R_WP`` (a turning walk).
 - ``ThesisMap`` (``thesis``): joint sets: double support, hip roll and ankle roll of
   both legs together (feet stay parallel to the ground) for the frontal component and
   torso pitch (``back_bky``) for the sagittal one; single support, the stance leg's hip
@@ -39,8 +41,12 @@ from atlas_drake.robot.model import AtlasModel, com_position
 class ActionMap(Protocol):
     """Maps a compass action to new commanded plant positions."""
 
-    def apply(self, q_cmd, action, stance, context, plant, model, increment) -> np.ndarray:
-        """q_cmd moved so the CoM goes ``increment`` [m] along ``action``'s direction;
+    def apply(
+        self, q_cmd, action, stance, context, plant, model, increment, heading=0.0, R_WP=None
+    ) -> np.ndarray:
+        """q_cmd moved so the CoM goes ``increment`` [m] along ``action``'s direction,
+        an axis of the frame turned by ``heading`` [rad] from the world; ``R_WP``: the
+        pelvis orientation to keep (None: upright with the stance soles' mean yaw);
         may raise ``PostureError`` when no posture does it."""
         ...
 
@@ -58,11 +64,16 @@ class ComJacobianMap:
     def __init__(self, solver: PostureSolver, pelvis_z: float):
         self._solver, self._pelvis_z = solver, pelvis_z
 
-    def apply(self, q_cmd, action, stance, context, plant, model, increment) -> np.ndarray:
+    def apply(
+        self, q_cmd, action, stance, context, plant, model, increment, heading=0.0, R_WP=None
+    ) -> np.ndarray:
         """q_cmd moved so the CoM goes ``increment`` [m] along the action's direction."""
         soles = sole_poses(plant, context, model, stance)
         dp = increment * np.asarray(ACTION_DISPLACEMENTS[action], dtype=float)
-        tasks = PostureTasks(soles, None, pelvis_z=self._pelvis_z)
+        if heading != 0.0:  # the action's axes are those of the (stance) sole's frame
+            c, s = np.cos(heading), np.sin(heading)
+            dp = np.array([c * dp[0] - s * dp[1], s * dp[0] + c * dp[1]])
+        tasks = PostureTasks(soles, None, R_WP=R_WP, pelvis_z=self._pelvis_z)
         return self._solver.com_step(q_cmd, tasks, dp, free_legs=stance)
 
 
@@ -126,8 +137,13 @@ class ThesisMap:
         lever = (coms[1] - coms[0]) / (2 * h)
         return d / lever
 
-    def apply(self, q_cmd, action, stance, context, plant, model, increment) -> np.ndarray:
-        """q_cmd with the joint sets moved for a CoM displacement ``increment`` [m]."""
+    def apply(
+        self, q_cmd, action, stance, context, plant, model, increment, heading=0.0, R_WP=None
+    ) -> np.ndarray:
+        """q_cmd with the joint sets moved for a CoM displacement ``increment`` [m].
+
+        The joint sets act in the body's frame, which in a turning walk is already
+        (about) the stance sole's: ``heading`` and ``R_WP`` are not needed."""
         dx, dy = ACTION_DISPLACEMENTS[action]
         dx, dy = dx * increment, dy * increment
         sets = self._double if len(stance) == 2 else self._single[stance[0]]

@@ -9,11 +9,18 @@ the penalty band (then the reverse action is executed), -0.001 otherwise. The ve
 verdict on a proposal arrives with the safety status one planner tick later (the
 safety system runs at twice the planner's rate).
 
+The compass frame: in a walk to a goal the states and actions are expressed in the
+frame of the goal sole (double support) or stance sole (single support), as planned
+(``Plan.heading``): the support polygon then looks to the agents as it did in their
+training (a sole's rectangle along the compass axes), so their weights transfer to any
+heading. In the straight walk the heading is 0 (the world frame, unchanged).
+
 The driver keeps no state of its own: the plan (``planning.plan.Plan``), the agents
 and the random generator are passed in, and live in the planner's Context.
 """
 
 import numpy as np
+from pydrake.math import RotationMatrix
 
 from atlas_drake.kinematics.posture import PostureError
 from atlas_drake.learning import (
@@ -100,6 +107,8 @@ class ComDriver:
                         view.plant,
                         view.model,
                         self._increment(stance),
+                        plan.heading,
+                        pelvis_rotation(plan.pelvis_yaw),
                     )
                 except PostureError:  # no posture does it: refused like a joint limit
                     q_new = None
@@ -132,7 +141,11 @@ class ComDriver:
             return True
         if s_next == PENALTY:  # the commanded CoM is in the band: head for the goal
             toward_goal = direction_index(
-                self._view.goal_point(plan.goal_kind) - self._view.commanded_com(plan.q_cmd)[:2]
+                to_frame(
+                    self._view.goal_point(plan.goal_kind)
+                    - self._view.commanded_com(plan.q_cmd)[:2],
+                    plan.heading,
+                )
             )
             self._start_action(plan, s_next, toward_goal, reverse=True)
             return False
@@ -194,4 +207,22 @@ class ComDriver:
         com = view.commanded_com(plan.q_cmd)[:2]
         goal = view.goal_point(plan.goal_kind)
         band = polygon.penalty_direction(support, com, self._safety.penalty_band_width)
-        return state_from_vectors(goal - com, band, goal_tolerance=self._safety.goal_tolerance)
+        return state_from_vectors(
+            to_frame(goal - com, plan.heading),
+            to_frame(band, plan.heading),
+            goal_tolerance=self._safety.goal_tolerance,
+        )
+
+
+def to_frame(v: np.ndarray, heading: float) -> np.ndarray:
+    """A ground vector of W in the compass frame turned by ``heading`` [rad] (x along
+    the sole's toe direction): the frame the agents learned in, whatever the heading."""
+    if heading == 0.0:
+        return v
+    c, s = np.cos(heading), np.sin(heading)
+    return np.array([c * v[0] + s * v[1], -s * v[0] + c * v[1]])
+
+
+def pelvis_rotation(yaw: float | None):
+    """The pelvis orientation a turning walk keeps (upright at ``yaw``), or None."""
+    return None if yaw is None else RotationMatrix.MakeZRotation(yaw)

@@ -40,11 +40,12 @@ from atlas_drake.kinematics.posture import (
     place_on_sole,
     swing_leg_ik,
 )
-from atlas_drake.planning.com_driver import ComDriver
+from atlas_drake.planning.com_driver import ComDriver, pelvis_rotation
 from atlas_drake.planning.config import GaitConfig
+from atlas_drake.planning.footsteps import FootstepPlan, midpoint, plan_footsteps, straight_plan
 from atlas_drake.planning.plan import GaitPhase, Plan
 from atlas_drake.planning.robot_view import RobotView
-from atlas_drake.robot.contact import SIDES, SupportMode, other_side, single_support, touched_down
+from atlas_drake.robot.contact import SupportMode, other_side, single_support, touched_down
 from atlas_drake.safety import polygon
 from atlas_drake.safety.config import SafetyConfig
 
@@ -84,7 +85,7 @@ class GaitCycle:
         phase = plan.phase
         if phase == GaitPhase.SETTLE:
             if t >= plan.phase_start + cfg.settle_duration:
-                self._start_shift(plan, t, final=cfg.steps == 0)
+                self._start_shift(plan, t, final=len(plan.footsteps) == 0)
         elif phase in (GaitPhase.SHIFT, GaitPhase.FINAL_SHIFT):
             self._shift_tick(plan, t, status, agents, rng)
         elif phase == GaitPhase.CONVERGE:
@@ -96,9 +97,22 @@ class GaitCycle:
             q[self._view.model.q_index] = plan.reanchor.eval(t)[0]
             plan.q_cmd = self._place_base(q, BOTH)
             if t >= plan.reanchor.end_time:
-                self._start_shift(plan, t, final=plan.steps_completed >= cfg.steps)
+                self._start_shift(plan, t, final=plan.steps_completed >= len(plan.footsteps))
         if plan.phase != phase_before or not plan.phase_log:
             self.log_phase(plan, t)
+
+    def footsteps(self) -> FootstepPlan:
+        """The walk's footstep plan from the measured soles: ``steps`` straight steps,
+        or to ``goal`` (raises FootstepError when no plan is within the limits)."""
+        cfg = self._config
+        poses = {
+            s: (X.translation()[0], X.translation()[1], _yaw(X))
+            for s, X in self._view.sole_poses().items()
+        }
+        if cfg.goal is None:
+            return straight_plan(poses["left"], poses["right"], cfg.steps, cfg.step_length)
+        goal = (cfg.goal.x, cfg.goal.y, np.radians(cfg.goal.yaw))
+        return plan_footsteps(poses["left"], poses["right"], goal, cfg.footsteps)
 
     def finish(self, plan: Plan) -> None:
         """The plan's outputs that depend on the measured state: goal and commanded CoM."""
@@ -116,9 +130,7 @@ class GaitCycle:
             "support_mode": int(plan.mode),
         }
         for side, X in soles.items():
-            R = X.rotation().matrix()
-            yaw = float(np.arctan2(R[1, 0], R[0, 0]))
-            entry[side] = [float(X.translation()[0]), float(X.translation()[1]), yaw]
+            entry[side] = [float(X.translation()[0]), float(X.translation()[1]), _yaw(X)]
         plan.phase_log = (*plan.phase_log, entry)
 
     def stop(self, plan: Plan, t: float, message: str) -> None:
@@ -131,12 +143,19 @@ class GaitCycle:
 
     # -- double support ------------------------------------------------------
     def _start_shift(self, plan: Plan, t: float, final: bool = False):
-        soles = self._view.sole_poses()
+        footsteps = plan.footsteps
+        planned = footsteps.soles_before(plan.steps_completed)
         if final:
             plan.goal_kind = "both"
+            heading = midpoint(planned["left"].pose, planned["right"].pose)[2]
         else:
-            x = {s: soles[s].translation()[0] for s in SIDES}
-            plan.goal_kind = "left" if x["left"] > x["right"] + 1e-3 else "right"
+            # The next stance sole: the one the next step does not move.
+            plan.goal_kind = other_side(footsteps.steps[plan.steps_completed].side)
+            heading = planned[plan.goal_kind].yaw
+        if footsteps.follow == "world":
+            plan.heading = heading
+        if footsteps.turns:
+            plan.pelvis_yaw = heading
         plan.phase = GaitPhase.FINAL_SHIFT if final else GaitPhase.SHIFT
         plan.mode = SupportMode.DOUBLE
         plan.v_cmd = np.zeros_like(plan.v_cmd)
@@ -171,11 +190,16 @@ class GaitCycle:
         stance = plan.goal_kind
         swing = other_side(stance)
         soles = self._view.sole_poses()
-        land = soles[swing].translation().copy()
-        land[0] = soles[stance].translation()[0] + self._config.step_length
+        foothold = plan.footsteps.steps[plan.steps_completed]
+        if plan.footsteps.follow == "world":
+            land, yaw = np.array([foothold.x, foothold.y]), foothold.yaw
+        else:  # the straight walk: step_length ahead of the measured stance sole
+            land = soles[swing].translation().copy()
+            land[0] = soles[stance].translation()[0] + plan.footsteps.step_length
+            yaw = None
         plan.q_cmd = place_on_sole(self._solver, plan.q_cmd, stance, soles[stance])
         X_start = self._view.commanded_sole_poses(plan.q_cmd, (swing,))[swing]
-        plan.swing_motion = SwingSolePath(X_start, land, self._config.swing, t)
+        plan.swing_motion = SwingSolePath(X_start, land, self._config.swing, t, yaw)
         plan.mode = single_support(stance)
         plan.phase, plan.phase_start = GaitPhase.SWING, t
         plan.agent, plan.pending = None, None
@@ -216,7 +240,19 @@ class GaitCycle:
         com = view.com()
         q_start = q_meas.copy()
         q_start[model.q_index[self._back]] = self._q_nominal[model.q_index[self._back]]
-        target = self._solver.solve(q_start, PostureTasks(soles, com[:2], pelvis_z=self._pelvis_z))
+        plan.steps_completed += 1
+        footsteps = plan.footsteps
+        R_WP = None
+        if footsteps.turns:  # the pelvis turns to the next stance sole (or the goal)
+            planned = footsteps.soles_before(plan.steps_completed)
+            if plan.steps_completed < len(footsteps):
+                side = other_side(footsteps.steps[plan.steps_completed].side)
+                plan.pelvis_yaw = planned[side].yaw
+            else:
+                plan.pelvis_yaw = midpoint(planned["left"].pose, planned["right"].pose)[2]
+            R_WP = pelvis_rotation(plan.pelvis_yaw)
+        tasks = PostureTasks(soles, com[:2], R_WP=R_WP, pelvis_z=self._pelvis_z)
+        target = self._solver.solve(q_start, tasks)
         target_joints = np.clip(target[model.q_index], model.position_lower, model.position_upper)
         plan.reanchor = PostureShift(
             q_meas[model.q_index], target_joints, t, self._config.reanchor_duration
@@ -224,7 +260,6 @@ class GaitCycle:
         plan.q_cmd = q_meas
         plan.v_cmd = np.zeros_like(plan.v_cmd)
         plan.mode = SupportMode.DOUBLE
-        plan.steps_completed += 1
         stance = plan.goal_kind
         swing = other_side(stance)
         land, base = soles[swing].translation(), soles[stance].translation()
@@ -237,6 +272,8 @@ class GaitCycle:
             "landing_xy": [float(land[0]), float(land[1])],
             "stance_xy": [float(base[0]), float(base[1])],
             "swing_start_time": plan.phase_start,
+            "landing_yaw": _yaw(soles[swing]),
+            "planned": list(footsteps.steps[plan.steps_completed - 1].pose),
         }
         plan.steps_log = (*plan.steps_log, step)
         plan.phase, plan.phase_start = GaitPhase.REANCHOR, t
@@ -247,3 +284,9 @@ class GaitCycle:
         side = stance[-1]
         X_WS = self._view.sole_poses((side,))[side]
         return place_on_sole(self._solver, q, side, X_WS)
+
+
+def _yaw(X) -> float:
+    """Yaw of a pose's rotation about the world z [rad]."""
+    R = X.rotation().matrix()
+    return float(np.arctan2(R[1, 0], R[0, 0]))

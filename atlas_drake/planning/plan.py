@@ -104,6 +104,14 @@ class Plan:
     steps_log: tuple = ()  # dicts: every confirmed touch-down
     episodes: tuple = ()  # EpisodeLog of every finished episode, in order
     episode_counts: dict = field(default_factory=lambda: {n: 0 for n in AGENT_NAMES})
+    footsteps: object = None  # planning.footsteps.FootstepPlan, made at initialization
+    # The frame of the agents' compass states and actions: the yaw of the goal sole
+    # (double support), the stance sole (single support) or the feet midpoint (final
+    # shift), as planned; 0 (the world) in the straight walk [rad].
+    heading: float = 0.0
+    # The pelvis heading of the commanded postures in a turning walk (the planned yaw
+    # of the next stance sole); None: upright with the stance soles' mean yaw [rad].
+    pelvis_yaw: float | None = None
 
     def status_vector(self) -> np.ndarray:
         """The ``planner_status`` output (PLANNER_STATUS_NAMES) of this plan."""

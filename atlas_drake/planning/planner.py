@@ -26,6 +26,7 @@ from atlas_drake.kinematics.posture import PostureError, PostureSolver
 from atlas_drake.planning.action_maps import make_action_map
 from atlas_drake.planning.com_driver import ComDriver
 from atlas_drake.planning.config import GaitConfig
+from atlas_drake.planning.footsteps import FootstepError, FootstepPlan
 from atlas_drake.planning.phases import GaitCycle
 from atlas_drake.planning.plan import PLANNER_STATUS_NAMES, GaitPhase, Plan
 from atlas_drake.planning.robot_view import RobotView
@@ -78,6 +79,8 @@ class GaitPlanner(LeafSystem):
       [rad, rad/s].
     - ``support_mode`` (1): ``SupportMode``.
     - ``planner_status`` (``len(PLANNER_STATUS_NAMES)``): see PLANNER_STATUS_NAMES.
+    - ``footstep_plan`` (``planning.footsteps.FootstepPlan``): the footholds of the
+      walk, planned at initialization from the measured soles.
 
     ``agents`` and ``rng`` are the initial value of the learners' state (deep-copied
     into each new context); ``set_learners`` replaces them in one context.
@@ -127,6 +130,12 @@ class GaitPlanner(LeafSystem):
         self.DeclareVectorOutputPort(
             "support_mode", 1, self._calc_mode, prerequisites_of_calc=plan_ticket
         )
+        self.DeclareAbstractOutputPort(
+            "footstep_plan",
+            lambda: AbstractValue.Make(FootstepPlan((), ())),
+            self._calc_footsteps,
+            prerequisites_of_calc=plan_ticket,
+        )
         self.DeclareVectorOutputPort(
             "planner_status",
             len(PLANNER_STATUS_NAMES),
@@ -139,6 +148,10 @@ class GaitPlanner(LeafSystem):
         """The phase machine's state in a (planner) context: phase, steps_completed,
         phase_log, steps_log, episodes, ..."""
         return context.get_abstract_state(int(self._plan)).get_value()
+
+    def footsteps(self, context):
+        """The walk's ``FootstepPlan`` in a (planner) context (after initialization)."""
+        return self.plan(context).footsteps
 
     def message(self, context) -> str:
         """Why the planner stopped ('' when it did not)."""
@@ -158,6 +171,9 @@ class GaitPlanner(LeafSystem):
         plan = self.plan(context)
         output.SetFromVector(np.concatenate([plan.q_cmd[self._model.q_index], plan.v_cmd]))
 
+    def _calc_footsteps(self, context, output):
+        output.set_value(self.plan(context).footsteps)
+
     def _calc_mode(self, context, output):
         output.SetFromVector([float(self.plan(context).mode)])
 
@@ -171,6 +187,11 @@ class GaitPlanner(LeafSystem):
         q = x[: self._plant.num_positions()].copy()
         plan = Plan(GaitPhase.SETTLE, q, np.zeros(len(self._model.joint_names)))
         plan.phase_start = context.get_time()
+        try:
+            plan.footsteps = self._cycle.footsteps()
+        except FootstepError as e:
+            plan.footsteps = FootstepPlan((), ())
+            self._cycle.stop(plan, plan.phase_start, f"no footstep plan to the goal ({e})")
         self._cycle.finish(plan)
         state.get_mutable_abstract_state(int(self._plan)).set_value(plan)
         return EventStatus.Succeeded()

@@ -19,13 +19,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from pydrake.geometry import Meshcat
+from pydrake.geometry import Box, Meshcat, Rgba
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import EventStatus
 
 from atlas_drake.analysis.plots import save_all
 from atlas_drake.analysis.traces import Signal, Trace, feet_midpoint_distance, state_names
 from atlas_drake.control.wrench import DIAGNOSTIC_NAMES
 from atlas_drake.planning.agents import WeightsFileError, load_agents, make_agents, save_agents
+from atlas_drake.planning.footsteps import midpoint, wrap
 from atlas_drake.planning.plan import AGENT_NAMES, PLANNER_STATUS_NAMES, GaitPhase
 from atlas_drake.robot.contact import SOLE
 from atlas_drake.safety.status import SAFETY_STATUS_NAMES
@@ -94,9 +96,15 @@ def walk(
     planner = station.targets.GetSubsystemByName("planner")
     safety = station.targets.GetSubsystemByName("safety")
     simulator = make_simulator(station)
-    duration = scenario.gait.settle_duration + TIME_PER_STEP_BUDGET * (scenario.gait.steps + 1)
-    monitor = _Monitor(station, planner, safety, duration, progress)
+    start_plan = planner.plan(planner.GetMyContextFromRoot(simulator.get_context()))
+    footsteps = start_plan.footsteps
+    if start_plan.phase == GaitPhase.STOPPED:  # no footstep plan to the goal
+        raise WalkError(start_plan.message)
+    duration = scenario.gait.settle_duration + TIME_PER_STEP_BUDGET * (len(footsteps) + 1)
+    monitor = _Monitor(station, planner, safety, duration, progress, len(footsteps))
     simulator.set_monitor(monitor)
+    if station.meshcat is not None:
+        draw_footsteps(station.meshcat, footsteps)
     if station.visualizer is not None:
         station.visualizer.StartRecording(False)
     interrupted, error = False, ""
@@ -173,10 +181,10 @@ class _Monitor:
     """Ends the simulation on a fall, a planner stop, or STAND_HOLD after STAND;
     draws the progress bar."""
 
-    def __init__(self, station, planner, safety, duration, progress: bool):
+    def __init__(self, station, planner, safety, duration, progress: bool, steps: int):
         self._diagram, self._planner, self._safety = station.diagram, planner, safety
         self._duration, self._progress = duration, progress
-        self._steps = station.scenario.gait.steps
+        self._steps = steps
         self._fall = fall_monitor(station.diagram, safety)
         self._stand_since = None
         self._last_draw = 0.0
@@ -264,6 +272,7 @@ def _trace(station, context, plan, scenario, pretrain) -> Trace:
             {"t": p["t"], "left": p["left"], "right": p["right"]} for p in plan.phase_log
         ],
         "steps": list(plan.steps_log),
+        "footsteps": footsteps_dict(plan.footsteps),
         "episodes": [vars(e) for e in plan.episodes],
         "scenario_yaml": dump_scenario(scenario),
         "seed": scenario.random_seed,
@@ -295,11 +304,13 @@ def summarize(trace, scenario, wall, pretrain_wall, station, plan, context) -> d
         }
         for name in AGENT_NAMES
     }
+    footsteps = plan.footsteps
     return {
-        "steps_requested": scenario.gait.steps,
+        "steps_requested": len(footsteps),
         "steps_completed": len(steps),
         "fell": bool(fallen.max() > 0.5 or pelvis_z.min() < scenario.safety.fall_pelvis_height),
         "distance_m": feet_midpoint_distance(plan.phase_log),
+        **pose_errors(plan.phase_log, footsteps),
         "step_lengths_m": lengths,
         "min_step_length_m": min(lengths) if lengths else None,
         "time_per_step_s": durations.tolist(),
@@ -322,10 +333,55 @@ def summarize(trace, scenario, wall, pretrain_wall, station, plan, context) -> d
     }
 
 
+def footsteps_dict(footsteps) -> dict:
+    """A FootstepPlan as plain data (trace meta): start, steps, goal, strategy."""
+    if footsteps is None:
+        return {}
+    return {
+        "start": [[h.side, h.x, h.y, h.yaw] for h in footsteps.start],
+        "steps": [[h.side, h.x, h.y, h.yaw] for h in footsteps.steps],
+        "goal": list(footsteps.goal) if footsteps.goal is not None else None,
+        "follow": footsteps.follow,
+        "strategy": footsteps.strategy,
+    }
+
+
+def pose_errors(phase_log, footsteps) -> dict:
+    """The feet midpoint's final pose (the last phase change) against the planned one
+    (the goal; the straight walk's planned footholds)."""
+    if not phase_log or footsteps is None or not footsteps.start:
+        return {}
+    last = phase_log[-1]
+    x, y, yaw = midpoint(last["left"], last["right"])
+    gx, gy, gyaw = footsteps.goal if footsteps.goal is not None else footsteps.final_midpoint()
+    return {
+        "goal": [gx, gy, math.degrees(gyaw)] if footsteps.goal is not None else None,
+        "footstep_strategy": footsteps.strategy,
+        "final_pose": [x, y, math.degrees(yaw)],
+        "final_position_error_m": math.hypot(x - gx, y - gy),
+        "final_yaw_error_deg": abs(math.degrees(wrap(yaw - gyaw))),
+    }
+
+
+def draw_footsteps(meshcat, footsteps, z: float = 0.001) -> None:
+    """The planned footholds as thin outlines on the floor (Meshcat, in the replay)."""
+    if footsteps is None:
+        return
+    for i, h in enumerate(footsteps.steps):
+        path = f"footsteps/{i:03d}_{h.side}"
+        colour = Rgba(0.1, 0.4, 0.9, 0.5) if h.side == "left" else Rgba(0.9, 0.3, 0.1, 0.5)
+        meshcat.SetObject(path, Box(SOLE.length, SOLE.width, 0.002), colour)
+        # The box is centred on So, the contact rectangle's centre.
+        X = RigidTransform(RotationMatrix.MakeZRotation(h.yaw), [h.x, h.y, z])
+        meshcat.SetTransform(path, X)
+
+
 def _partial_summary(scenario, plan, wall, problem: str) -> dict:
     """The summary's essentials when the full one could not be computed."""
     return {
-        "steps_requested": scenario.gait.steps,
+        "steps_requested": (
+            len(plan.footsteps) if plan.footsteps is not None else scenario.gait.steps
+        ),
         "steps_completed": len(plan.steps_log),
         "fell": False,
         "wall_time_s": wall,
