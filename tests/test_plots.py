@@ -70,6 +70,8 @@ def synthetic_trace(joint_names, effort_limits, plant_state_names, seed=0) -> Tr
                     "step_length_m": STEP,
                     "landing_xy": feet[swing][:2],
                     "stance_xy": feet[stance][:2],
+                    "landing_yaw": 0.0,
+                    "planned": [feet[swing][0] + 0.005, feet[swing][1], 0.02],
                 }
             )
     poses.append({"t": t_now, **{s: list(p) for s, p in feet.items()}})
@@ -135,6 +137,12 @@ def synthetic_trace(joint_names, effort_limits, plant_state_names, seed=0) -> Tr
         "episodes": episodes,
         "phases": phases,
         "penalty_band_width": 0.02,
+        "footsteps": {
+            "start": [[side, *poses[0][side]] for side in ("left", "right")],
+            "steps": [[st["swing"], *st["planned"]] for st in steps],
+            "goal": [feet["left"][0], 0.0, 0.0],
+            "strategy": "omnidirectional",
+        },
     }
     return Trace(signals, meta)
 
@@ -176,6 +184,7 @@ def test_missing_episodes_skips_only_that_figure(trace, tmp_path):
         ("phases", (plots.plot_shift_paths,)),
         ("effort_limits", (plots.plot_torques,)),
         ("episodes", (plots.plot_returns,)),
+        ("footsteps", (plots.plot_footsteps,)),
     ],
 )
 def test_figures_raise_missing_trace_data(trace, key, figures):

@@ -631,7 +631,7 @@ def plot_returns(trace: Trace) -> Figure:
 def plot_footsteps(trace: Trace) -> Figure:
     """Top view: the planned footholds (dashed) against the soles reached at each
     touch-down (solid), each with its heading, and the goal against the final feet
-    midpoint (the last phase change)."""
+    midpoint (the last sole poses)."""
     sole = _sole(trace)
     plan = _meta(trace, "footsteps")
     steps = _meta(trace, "steps")
@@ -653,13 +653,13 @@ def plot_footsteps(trace: Trace) -> Figure:
             ax, pose, sole, s["swing"], arrow, "-", f"reached {s['swing']}" if i < 2 else None
         )
     title = f"footsteps: {len(steps)}/{len(plan['steps'])} steps ({plan.get('strategy', '')})"
-    phases = _meta(trace, "phases")
+    poses = trace.meta.get("sole_poses")
     if plan.get("goal") is not None:
         gx, gy, gyaw = plan["goal"]
         ax.plot(gx, gy, "*", color="k", ms=12, label="goal")
         ax.arrow(gx, gy, arrow * np.cos(gyaw), arrow * np.sin(gyaw), color="k", width=0.003)
-        if phases:
-            left, right = phases[-1]["left"], phases[-1]["right"]
+        if poses:
+            left, right = poses[-1]["left"], poses[-1]["right"]
             x, y = 0.5 * (left[0] + right[0]), 0.5 * (left[1] + right[1])
             yaw = np.arctan2(np.sin(left[2]) + np.sin(right[2]), np.cos(left[2]) + np.cos(right[2]))
             ax.plot(x, y, "o", color="k", mfc="none", ms=9, label="final feet midpoint")
