@@ -4,24 +4,34 @@ Phases (``GaitPhase``), one tick per ``GaitConfig.planner_period``:
 
 1. SETTLE: hold the measured posture for ``settle_duration``.
 2. SHIFT (double support): agent ``double`` moves the CoM, one compass action per
-   tick, to the goal: the centre of the sole further ahead (the right one if neither).
+   tick, to the goal: the centre of the next stance sole (the one the next step of
+   the footstep plan, ``planning.footsteps``, does not move).
 3. CONVERGE: the *commanded* CoM reached the goal; wait until the *measured* CoM is
-   within the goal tolerance too (the body lags its targets).
+   within the goal tolerance too (the body lags its targets); after
+   ``goal_settle_timeout`` swing anyway if it is inside the stance sole by the penalty
+   band plus the goal tolerance, else stop.
 4. SWING (single support on the goal foot): the swing leg follows the computed path
-   (``kinematics.posture.SwingSolePath``, in the world frame: lift, forward so the
-   landing sole ends ``step_length`` ahead of the stance sole, lower, then probe down;
-   the swing leg's joints are solved for it each tick); whenever the commanded CoM
+   (``kinematics.posture.SwingSolePath``, in the world frame: lift, move (and turn)
+   to the foothold, lower, then probe down; in the straight walk the landing sole
+   ends ``step_length`` ahead of the measured stance sole; the swing leg's joints are
+   solved for it each tick); whenever the commanded CoM
    leaves the stance sole's goal region (the swing leg's mass moves it) agent
    ``single_left`` / ``single_right`` acts to bring it back. Touch-down is confirmed by
    the swing foot's contact force.
 5. REANCHOR (double support): the targets are re-anchored on the measured landed
    posture and moved, over ``reanchor_duration``, to the posture with both soles where
-   they are, the CoM where it is, the pelvis upright at the nominal height and the
-   back joints at nominal (this undoes the torso pitch the ``thesis`` map uses).
-6. Back to 2 with the other foot, until ``steps`` steps are done; then FINAL_SHIFT
+   they are, the CoM where it is, the pelvis upright at the nominal height (in a
+   turning walk at the heading of the next stance sole: the hip yaw joints then
+   turn the next swing sole outward from zero) and the back joints at nominal (this
+   undoes the torso pitch the ``thesis`` map uses).
+6. Back to 2 with the other foot, until the plan's steps are done; then FINAL_SHIFT
    to the middle of the two sole centres, and STAND.
-STOPPED is entered on a fall, a missed touch-down, a timeout or a posture the
-kinematics cannot reach.
+STOPPED is entered on a fall, a missed touch-down, a timeout, a posture the
+kinematics cannot reach or a goal with no footstep plan.
+
+The agents' compass frame (``Plan.heading``) is the planned heading of the goal sole
+(shifts), of the stance sole (swing) or of the feet midpoint (final shift); 0, the
+world, in the straight walk (``planning.com_driver``).
 
 ``GaitCycle.advance`` changes the plan value it is given (a fresh copy made by the
 planner system) and nothing else: the agents and the generator it is passed are the
@@ -183,7 +193,19 @@ class GaitCycle:
             else:
                 self._start_swing(plan, t)
         elif t > plan.phase_start + self._config.goal_settle_timeout:
-            self.stop(plan, t, "the measured CoM did not settle in the goal region")
+            if plan.goal_kind != "both" and self._safe_on_sole(plan.goal_kind, com):
+                # The body settled short of the goal (a steady tracking error, seen in
+                # twisted stances of turning walks) but well inside the stance sole.
+                self._start_swing(plan, t)
+            else:
+                self.stop(plan, t, "the measured CoM did not settle in the goal region")
+
+    def _safe_on_sole(self, side: str, com: np.ndarray) -> bool:
+        """Whether the measured CoM is inside sole ``side`` by the penalty band and the
+        goal tolerance (the single support it is about to enter is safe)."""
+        sole = polygon.sole_polygon(self._view.sole_poses((side,))[side])
+        margin = self._safety.penalty_band_width + self._safety.goal_tolerance
+        return polygon.signed_distance(sole, com[:2]) >= margin
 
     # -- single support ------------------------------------------------------
     def _start_swing(self, plan: Plan, t: float):
