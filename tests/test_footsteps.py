@@ -71,11 +71,11 @@ def test_feet_never_cross_nor_touch(goal):
 def test_ends_side_by_side_at_the_goal(goal):
     plan = _plan(goal)
     x, y, yaw = plan.final_midpoint()
-    assert math.hypot(x - goal[0], y - goal[1]) < 1e-6
-    assert abs(math.remainder(yaw - math.radians(goal[2]), 2 * math.pi)) < 1e-6
+    assert math.hypot(x - goal[0], y - goal[1]) < 2e-3
+    assert abs(math.remainder(yaw - math.radians(goal[2]), 2 * math.pi)) < 3.5e-3
     soles = plan.soles_before(len(plan))
     dx, dy, dyaw = relative(soles["right"].pose, soles["left"].pose)
-    assert abs(dx) < 1e-6 and abs(dy - 2 * HALF) < 1e-6 and abs(dyaw) < 1e-6
+    assert abs(dx) < 4e-3 and abs(dy - 2 * HALF) < 4e-3 and abs(dyaw) < 7e-3
 
 
 def test_turn_in_place_turns_outward_and_stays_put():
@@ -116,6 +116,14 @@ def test_a_goal_past_max_steps_is_refused():
     limits = FootstepLimits(max_steps=5)
     with pytest.raises(FootstepError, match="more than 5 steps"):
         _plan((2.0, 0.0, 0.0), limits)
+
+
+def test_a_turning_step_hardly_moves():
+    for stance, _, landing in _walk(_plan((0.6, 0.4, 90.0))):
+        m0, m1 = implied_midpoint(stance, HALF), implied_midpoint(landing, HALF)
+        dx, dy, dyaw = relative(m0, m1)
+        if abs(dyaw) > 1e-9:
+            assert abs(dx) <= 0.02 + 1e-9 and abs(dy) <= 0.02 + 1e-9
 
 
 def test_a_tighter_turn_limit_takes_more_steps():

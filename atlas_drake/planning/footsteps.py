@@ -11,14 +11,15 @@ How a plan is built (``plan_footsteps``): the feet alternate; each step moves th
 sole so that its implied midpoint is the stance sole's implied midpoint moved toward
 the current waypoint by at most ``max_forward`` / ``max_backward``, ``max_side`` and
 ``max_turn`` (in the frame of that midpoint), turning outward only (the left foot
-leads a left turn). A step that breaks a limit of the landing pose relative to the
-stance sole (reach, stance width, soles' gap, along the swing too) is shortened
-(the translation halved, then the turn) until it does not; no step is always possible.
+leads a left turn); a turning step translates by ``TURN_MOVE`` at most. A step
+that breaks a limit of the landing pose relative to the stance sole (reach, stance
+width, soles' gap, along the swing too) is shortened (the translation halved, then
+the turn) until it does not; no step is always possible.
 The walk ends when both soles stand at the goal, side by side.
 
 Strategy: the fewest steps among three candidates, each planned in full:
-(1) omnidirectional: straight at the goal pose, turning on the way (best for short
-moves: side steps, backward steps, turns in place); (2) turn-walk-turn facing the
+(1) omnidirectional: straight at the goal pose (turns first; best for short moves:
+side steps, backward steps, turns in place); (2) turn-walk-turn facing the
 goal: turn in place toward it, walk forward, turn to the goal yaw; (3) the same
 walking backward. Every step of (2) and (3) is a pure turn or a pure translation,
 the cases the limits were measured for; forward steps are the longest (0.12 m
@@ -42,6 +43,13 @@ _TIGHT = 1e-9
 #: Outward shifts of a landing tried when its soles would come too close (a turn
 #: brings the heels together) [m].
 WIDEN = (0.0, 0.02, 0.04)
+#: A sole within this of its foothold at the goal stands there [m, rad] (2 mm, 0.2 deg).
+REACHED = (2e-3, 3.5e-3)
+#: A turning step moves its midpoint this much at most [m]: turning and translating in
+#: one step gave wide, twisted stances on which the robot fell in single support (the
+#: omnidirectional plan to (0.6, 0.4, 90 deg), seed 1); the rest of a move waits until
+#: the turn is done (or the turn-walk-turn plan is shorter).
+TURN_MOVE = 0.02
 
 
 class FootstepError(ValueError):
@@ -291,7 +299,8 @@ def _first_swing(mid: tuple, target: tuple, limits) -> str:
 
 
 def _close(a: tuple, b: tuple) -> bool:
-    return math.hypot(a[0] - b[0], a[1] - b[1]) < 1e-7 and abs(wrap(a[2] - b[2])) < 1e-7
+    """Poses within REACHED of each other (a step shorter than that is not taken)."""
+    return math.hypot(a[0] - b[0], a[1] - b[1]) < REACHED[0] and abs(wrap(a[2] - b[2])) < REACHED[1]
 
 
 def _greedy(start: tuple, waypoints: list, half: float, limits) -> list:
@@ -327,6 +336,9 @@ def _step_toward(stance, swing_foot, m, target, half, limits) -> Foothold:
     dyaw = min(max(dyaw, lo), hi)
     dx = min(max(dx, -limits.max_backward), limits.max_forward)
     dy = min(max(dy, -limits.max_side), limits.max_side)
+    if abs(dyaw) > _TIGHT:  # a step turns or moves, not both (but for a correction)
+        dx = min(max(dx, -TURN_MOVE), TURN_MOVE)
+        dy = min(max(dy, -TURN_MOVE), TURN_MOVE)
     out = 1.0 if side == "left" else -1.0
     for turn in (1.0, 0.75, 0.5, 0.25, 0.0):
         for widen in WIDEN:
