@@ -47,13 +47,15 @@ class FootstepLimits:
 
     max_forward: float = 0.12  # forward move of the implied feet midpoint per step [m]
     max_backward: float = 0.10  # backward move per step [m]
-    max_side: float = 0.08  # sideways move per step [m]
+    # Sideways move per step [m]. 0.08 m (stances 0.31 m wide) fell on seed 3 of the
+    # side walk (0, -0.3, 0): the outer foot tipped up after touch-down.
+    max_side: float = 0.06
     max_turn: float = 0.63  # outward turn of a landing sole (36 deg; hpz margin 0.16) [rad]
     max_turn_in: float = 0.0  # inward turn of a landing sole (measured: fails past 5 deg) [rad]
     reach_forward: float = 0.15  # landing sole centre ahead of the stance sole, at most [m]
     reach_backward: float = 0.15  # landing sole centre behind the stance sole, at most [m]
     min_width: float = 0.18  # lateral distance of the sole centres, at least [m]
-    max_width: float = 0.32  # ... at most [m]
+    max_width: float = 0.28  # ... at most (kinematics: 0.35; see max_side) [m]
     min_gap: float = 0.03  # the soles' rectangles apart by this, landing and swing [m]
     max_steps: int = 100  # longest plan [-]
 

@@ -23,7 +23,7 @@ side steps, backward steps, turns in place); (2) turn-walk-turn facing the
 goal: turn in place toward it, walk forward, turn to the goal yaw; (3) the same
 walking backward. Every step of (2) and (3) is a pure turn or a pure translation,
 the cases the limits were measured for; forward steps are the longest (0.12 m
-against 0.10 m back and 0.08 m sideways), so long moves face their goal.
+against 0.10 m back and 0.06 m sideways), so long moves face their goal.
 
 ``straight_plan`` is today's straight walk: ``steps`` steps of ``step_length``, left
 foot first, each landing ``step_length`` ahead (+x) of the *measured* stance sole
