@@ -25,6 +25,9 @@ def _run(*args, cwd=None):
         (["--scenario", "/nonexistent/s.yaml"], "not found"),
         (["--weights", "/nonexistent/w.json"], "weights file not found"),
         (["--out", "/proc/atlas_drake_cannot_write_here"], "cannot write"),
+        (["--goal", "1", "0", "500"], "gait.goal.yaw"),
+        (["--goal", "1", "0"], "expected 3 arguments"),
+        (["--goal", "1", "0", "0", "--steps", "3"], "exclude each other"),
     ],
 )
 def test_bad_input(args, fragment, tmp_path):
@@ -49,6 +52,8 @@ def test_bad_scenario_value(tmp_path):
         ("model_url: /nonexistent.urdf", "model_url"),
         ("gait: {planner_period: 1e-9}", "gait.planner_period"),
         ("controller: {gains: {legs: {kp: .inf, kd: 1}}}", "controller.gains.legs.kp"),
+        ("gait: {footsteps: {max_turn: 2.0}}", "gait.footsteps.max_turn"),
+        ("gait: {goal: {x: 1, z: 2}}", "gait.goal.z"),
     ],
 )
 def test_bad_scenario_text_is_one_line_exit_2(text, fragment, tmp_path):

@@ -18,7 +18,8 @@ import copy
 import difflib
 from dataclasses import dataclass, field, fields, is_dataclass
 from pathlib import Path
-from typing import ClassVar, get_args, get_origin, get_type_hints
+from types import UnionType
+from typing import ClassVar, Union, get_args, get_origin, get_type_hints
 
 import yaml
 from atlas_drake_models import ATLAS_PACKAGE_DIR, ATLAS_URL
@@ -248,7 +249,7 @@ def check_field_names(tree: dict, schema=Scenario, section: str = "") -> None:
             section_name = f"section {section!r}" if section else "the scenario's top level"
             message = f"unknown field {where!r} in {section_name}"
             raise ScenarioError(message + (f": did you mean {hint}?" if hint else ""))
-        kind = known[key]
+        kind = _optional_inner(known[key])
         if isinstance(value, dict) and isinstance(kind, type):
             if is_dataclass(kind) or hasattr(kind, "__fields__"):
                 check_field_names(value, kind, where)
@@ -257,6 +258,14 @@ def check_field_names(tree: dict, schema=Scenario, section: str = "") -> None:
             for name, entry in value.items():
                 if isinstance(entry, dict) and is_dataclass(item):
                     check_field_names(entry, item, f"{where}.{name}")
+
+
+def _optional_inner(kind):
+    """``X | None`` -> X (an optional section, like ``gait.goal``); other types as they are."""
+    args = [a for a in get_args(kind) if a is not type(None)]
+    if get_origin(kind) in (Union, UnionType) and len(args) == 1:
+        return args[0]
+    return kind
 
 
 def dump_scenario(scenario: Scenario) -> str:
