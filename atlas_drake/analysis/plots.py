@@ -247,17 +247,21 @@ def sole_rectangle(pose, sole: SoleGeometry = SOLE) -> np.ndarray:
 def _draw_feet(ax, poses: dict, sole: SoleGeometry, label: bool = False) -> None:
     """Outlines the soles of ``poses`` (side -> (x, y, yaw)) and marks their centres."""
     for side, pose in poses.items():
-        ax.add_patch(
-            Polygon(
-                sole_rectangle(pose, sole),
-                closed=True,
-                fill=False,
-                lw=1.2,
-                ec=SIDE_COLORS[side],
-                label=f"{side} sole" if label else None,
-            )
-        )
+        ax.add_patch(_sole_outline(pose, sole, side, f"{side} sole" if label else None, 1.2))
         ax.plot(pose[0], pose[1], "+", color=SIDE_COLORS[side], ms=5)
+
+
+def _sole_outline(pose, sole: SoleGeometry, side: str, label, lw: float, ls: str = "-"):
+    """The outline of a sole at pose (x, y, yaw), in its side's colour."""
+    return Polygon(
+        sole_rectangle(pose, sole),
+        closed=True,
+        fill=False,
+        lw=lw,
+        ls=ls,
+        ec=SIDE_COLORS[side],
+        label=label,
+    )
 
 
 def _draw_support(ax, poses: dict, mode: SupportMode, sole: SoleGeometry, label=None):
@@ -674,17 +678,7 @@ def plot_footsteps(trace: Trace) -> Figure:
 
 def _draw_sole(ax, pose, sole, side, arrow, style, label):
     """One sole's outline (line style ``style``) and an arrow along its heading."""
-    ax.add_patch(
-        Polygon(
-            sole_rectangle(pose, sole),
-            closed=True,
-            fill=False,
-            lw=1.0,
-            ls=style,
-            ec=SIDE_COLORS[side],
-            label=label,
-        )
-    )
+    ax.add_patch(_sole_outline(pose, sole, side, label, 1.0, style))
     x, y, yaw = pose
     ax.plot(
         [x, x + arrow * np.cos(yaw)],
