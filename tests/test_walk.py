@@ -102,8 +102,8 @@ def _interrupted_walk(tmp_path, monkeypatch, target, attribute, calls: int):
 def test_an_interrupt_at_any_instant_still_writes_the_run_folder(
     tmp_path, monkeypatch, attribute, calls
 ):
-    from atlas_drake.control.whole_body_qp import WholeBodyQpController
     from atlas_drake.control.smoother import TargetSmoother
+    from atlas_drake.control.whole_body_qp import WholeBodyQpController
     from atlas_drake.planning.planner import GaitPlanner
     from atlas_drake.sim import walk as walk_module
 
