@@ -286,6 +286,9 @@ def walk_ratio(mode: str) -> dict:
 
     scenario = Scenario()
     scenario.gait.steps = 2
+    if mode.endswith(":perfect"):  # the exact state: the controller without the sensing
+        mode = mode.removesuffix(":perfect")
+        scenario.sensors.mode = "perfect"
     if mode.startswith("whole_body_qp@"):
         scenario.controller.mode = "whole_body_qp"
         scenario.controller.whole_body_qp.solve_period = 1e-3 * float(mode.split("@")[1])
