@@ -5,7 +5,9 @@ Each ``run_*`` builds the station with ``sim.station.build_station``, simulates,
 returns a dict of measured figures (JSON-ready). The tests assert on them; this
 command prints them::
 
-    python -m atlas_drake.exams [--json] [--scenario FILE] [--only stand,tracking,step,push]
+    python -m atlas_drake.exams [EXAM ...] [--json] [--scenario FILE] [--only stand,...]
+
+e.g. ``python -m atlas_drake.exams push --json``.
 
 ``push`` (not in the default list: it runs about a hundred simulations) bisects, for
 8 horizontal directions, the largest 0.1 s push on the utorso origin the robot survives
@@ -390,6 +392,9 @@ def main(argv=None) -> int:
     parser.add_argument(
         "--only", default="stand,tracking,step", help="comma-separated exams (also: push)"
     )
+    parser.add_argument(
+        "exams", nargs="*", help="exams to run (stand, tracking, step, push); overrides --only"
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args(argv)
     try:
@@ -397,7 +402,7 @@ def main(argv=None) -> int:
     except ScenarioError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    chosen = args.only.split(",")
+    chosen = args.exams or args.only.split(",")
     unknown = set(chosen) - {"stand", "tracking", "step", "push"}
     if unknown:
         print(f"error: unknown exam(s): {', '.join(sorted(unknown))}", file=sys.stderr)
