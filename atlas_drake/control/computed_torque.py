@@ -27,14 +27,14 @@ from collections import deque
 from time import perf_counter
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 from scipy.linalg.blas import dgemv
 
 from atlas_drake.control.acceleration import ConsistentAcceleration, joint_gains_by_mode
 from atlas_drake.control.config import ControllerConfig
+from atlas_drake.control.ports import declare_controller_ports
 from atlas_drake.control.wrench import (
     DIAGNOSTIC_NAMES,
     ContactSolution,
@@ -140,26 +140,14 @@ class ComputedTorqueController(LeafSystem):
             else None
         )
 
-        self._state_port = self.DeclareVectorInputPort(name="estimated_state", size=nq + nv)
-        self._desired_port = self.DeclareVectorInputPort(name="desired_state", size=2 * n)
-        self._accel_port = self.DeclareVectorInputPort(name="desired_acceleration", size=n)
-        self._mode_port = self.DeclareVectorInputPort(name="support_mode", size=1)
-        self._solution = self.DeclareCacheEntry(
-            description="contact-consistent torques",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make(ContactSolution(n)), calc=self._calc_solution
-            ),
-            prerequisites_of_calc={self.all_input_ports_ticket()},
-        )
-        ticket = {self._solution.ticket()}
-        self.DeclareVectorOutputPort(
-            "actuation", n, self._calc_actuation, prerequisites_of_calc=ticket
-        )
-        self.DeclareVectorOutputPort(
-            "diagnostics",
-            BasicVector(len(DIAGNOSTIC_NAMES)),
-            self._calc_diagnostics,
-            prerequisites_of_calc=ticket,
+        declare_controller_ports(
+            self,
+            nq,
+            nv,
+            n,
+            lambda: ContactSolution(n),
+            "contact-consistent torques",
+            len(DIAGNOSTIC_NAMES),
         )
 
     @property

@@ -69,15 +69,15 @@ from time import perf_counter
 
 import daqp
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 from scipy.linalg.lapack import dgesv, dposv, dpotrf, dtrtrs
 
 from atlas_drake.control.computed_torque import TICK_HISTORY
 from atlas_drake.control.config import ControllerConfig
+from atlas_drake.control.ports import declare_controller_ports
 from atlas_drake.control.wrench import DIAGNOSTIC_NAMES as _BASE_NAMES
 from atlas_drake.control.wrench import (
     FOOT_DIAGNOSTICS,
@@ -353,26 +353,8 @@ class WholeBodyQpController(LeafSystem):
         plant.SetFreeBodyPose(self._context_d, self._pelvis, RigidTransform())
         self._q_d_full = plant.GetPositions(self._context_d).copy()
 
-        self._state_port = self.DeclareVectorInputPort(name="estimated_state", size=nq + nv)
-        self._desired_port = self.DeclareVectorInputPort(name="desired_state", size=2 * n)
-        self._accel_port = self.DeclareVectorInputPort(name="desired_acceleration", size=n)
-        self._mode_port = self.DeclareVectorInputPort(name="support_mode", size=1)
-        self._solution = self.DeclareCacheEntry(
-            description="whole-body QP solution",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make(QpSolution(n)), calc=self._calc_solution
-            ),
-            prerequisites_of_calc={self.all_input_ports_ticket()},
-        )
-        ticket = {self._solution.ticket()}
-        self.DeclareVectorOutputPort(
-            "actuation", n, self._calc_actuation, prerequisites_of_calc=ticket
-        )
-        self.DeclareVectorOutputPort(
-            "diagnostics",
-            BasicVector(len(DIAGNOSTIC_NAMES)),
-            self._calc_diagnostics,
-            prerequisites_of_calc=ticket,
+        declare_controller_ports(
+            self, nq, nv, n, lambda: QpSolution(n), "whole-body QP solution", len(DIAGNOSTIC_NAMES)
         )
 
     @property
