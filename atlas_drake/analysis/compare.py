@@ -9,10 +9,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
-from atlas_drake.analysis.plots import tracking_errors
+from atlas_drake.analysis.plots import new_figure, tracking_errors
 from atlas_drake.analysis.traces import Trace, TraceError
 
 #: The table's rows: (label, how to read it from a summary, format).
@@ -105,10 +103,12 @@ def table(runs: list[Run]) -> str:
     return "\n".join(line.rstrip() for line in lines)
 
 
-def _figure(**kwargs) -> Figure:
-    fig = Figure(**kwargs)
-    FigureCanvasAgg(fig)
-    return fig
+def _finish(ax, xlabel: str, ylabel: str, title: str) -> None:
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, lw=0.3, alpha=0.5)
+    ax.legend(fontsize="small")
 
 
 def overlay_figures(runs: list[Run]) -> dict:
@@ -116,43 +116,36 @@ def overlay_figures(runs: list[Run]) -> dict:
     time, one line a run that has a trace."""
     traced = [r for r in runs if r.trace is not None]
     figures = {}
-    fig = _figure(figsize=(9, 5), layout="constrained")
+    fig = new_figure(figsize=(9, 5), layout="constrained")
     ax = fig.add_subplot()
     for r in traced:
         _, x = r.trace.column("safety_status", "com_x")
         _, y = r.trace.column("safety_status", "com_y")
         ax.plot(x, y, lw=1.2, label=r.name)
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_title("Measured CoM ground projection")
-    ax.grid(True, lw=0.3, alpha=0.5)
-    ax.legend(fontsize="small")
+    _finish(ax, "x [m]", "y [m]", "Measured CoM ground projection")
     figures["com_paths"] = fig
 
-    fig = _figure(figsize=(11, 4.5), layout="constrained")
+    fig = new_figure(figsize=(11, 4.5), layout="constrained")
     ax = fig.add_subplot()
     for r in traced:
         t, margin = r.trace.column("safety_status", "margin")
         ax.plot(t, 100.0 * margin, lw=1.0, label=r.name)
     ax.axhline(0.0, color="k", lw=0.8)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("support margin [cm]")
-    ax.set_title("Signed distance of the CoM to the support polygon's edge")
-    ax.grid(True, lw=0.3, alpha=0.5)
-    ax.legend(fontsize="small")
+    _finish(
+        ax,
+        "time [s]",
+        "support margin [cm]",
+        "Signed distance of the CoM to the support polygon's edge",
+    )
     figures["support_margins"] = fig
 
-    fig = _figure(figsize=(11, 4.5), layout="constrained")
+    fig = new_figure(figsize=(11, 4.5), layout="constrained")
     ax = fig.add_subplot()
     for r in traced:
         t, _, err = tracking_errors(r.trace)
         ax.plot(t, np.degrees(np.abs(err)).max(axis=1), lw=1.0, label=r.name)
     ax.set_yscale("log")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("max |q_d - q| over the joints [deg]")
-    ax.set_title("Joint tracking error")
-    ax.grid(True, lw=0.3, alpha=0.5)
-    ax.legend(fontsize="small")
+    _finish(ax, "time [s]", "max |q_d - q| over the joints [deg]", "Joint tracking error")
     figures["tracking"] = fig
     return figures

@@ -231,7 +231,8 @@ def _path_length(xy: np.ndarray) -> float:
 
 
 # ---------------------------------------------------------------- shared drawing
-def _figure(**kwargs) -> Figure:
+def new_figure(**kwargs) -> Figure:
+    """A matplotlib Figure on the Agg canvas (no pyplot state)."""
     fig = Figure(**kwargs)
     FigureCanvasAgg(fig)
     return fig
@@ -341,7 +342,7 @@ def plot_footprints(trace: Trace) -> Figure:
     sole = _sole(trace)
     samples = _meta(trace, "sole_poses")
     com = _xy(trace, "safety_status", "com_")
-    fig = _figure(figsize=(12, 5.5), layout="constrained")
+    fig = new_figure(figsize=(12, 5.5), layout="constrained")
     ax = fig.add_subplot()
 
     labelled = set()
@@ -420,7 +421,7 @@ def plot_shift_paths(trace: Trace) -> Figure:
     sole = _sole(trace)
     windows = _shift_windows(trace)
     chosen = [windows[0]] if len(windows) == 1 else [windows[0], windows[-1]]
-    fig = _figure(figsize=(6 * len(chosen) + 1.5, 5.8), layout="constrained")
+    fig = new_figure(figsize=(6 * len(chosen) + 1.5, 5.8), layout="constrained")
     axes = fig.subplots(1, len(chosen), squeeze=False)[0]
     for ax, w in zip(axes, chosen, strict=True):
         poses, goal = _poses_at(trace, w["start"]), w["goal"]
@@ -467,7 +468,7 @@ def plot_margin(trace: Trace) -> Figure:
     """Support margin of the measured CoM over time, phases shaded, penalty band."""
     t, margin = _col(trace, "safety_status", "margin")
     band = float(trace.meta.get("penalty_band_width", DEFAULT_PENALTY_BAND))
-    fig = _figure(figsize=(12, 4.5), layout="constrained")
+    fig = new_figure(figsize=(12, 4.5), layout="constrained")
     ax = fig.add_subplot()
     _shade_phases(ax, _phase_spans_or_none(trace, "support_margin.png"))
     ax.plot(t, margin * 100, color="k", lw=1.0, label="margin (measured CoM)")
@@ -531,7 +532,7 @@ def plot_tracking(trace: Trace) -> Figure:
     """Joint tracking error |q_d - q| [deg] over time: max over all joints and by group."""
     t, names, err = tracking_errors(trace)
     err = np.degrees(np.abs(err))
-    fig = _figure(figsize=(12, 4.5), layout="constrained")
+    fig = new_figure(figsize=(12, 4.5), layout="constrained")
     ax = fig.add_subplot()
     _shade_phases(ax, _phase_spans_or_none(trace, "tracking_errors.png"))
     worst = np.argmax(err.max(axis=0))
@@ -568,7 +569,7 @@ def plot_torques(trace: Trace) -> Figure:
         raise MissingTraceData("effort_limits, joint_names and actuation differ in size")
     ratio = act.data / np.where(limits > 0, limits, np.inf)  # no limit: drawn as 0
     peak = np.abs(ratio).max(axis=0)
-    fig = _figure(figsize=(14, 8), layout="constrained")
+    fig = new_figure(figsize=(14, 8), layout="constrained")
     top, bottom = fig.subfigures(2, 1, height_ratios=[1.0, 1.3])
     ax = top.subplots()
     colors = ["0.5"] * len(names)
@@ -618,7 +619,7 @@ def plot_returns(trace: Trace) -> Figure:
         t_pen, penalties = _col(trace, "planner_status", "penalties")
     except MissingTraceData:
         t_pen, penalties = None, None
-    fig = _figure(figsize=(4.2 * max(len(agents), 1) + 1.0, 5.5), layout="constrained")
+    fig = new_figure(figsize=(4.2 * max(len(agents), 1) + 1.0, 5.5), layout="constrained")
     axes = fig.subplots(1, max(len(agents), 1), squeeze=False)[0]
     for ax, agent in zip(axes, agents, strict=False):
         mine = [e for e in episodes if e["agent"] == agent]
@@ -687,7 +688,7 @@ def plot_estimate(trace: Trace) -> Figure:
     """The state estimator against the truth: pelvis position error per axis and its
     orientation error over time (needs ``estimated_state``: noisy sensors)."""
     t, dp, angle = estimate_errors(trace)
-    fig = _figure(figsize=(11, 6), layout="constrained")
+    fig = new_figure(figsize=(11, 6), layout="constrained")
     ax_p, ax_r = fig.subplots(2, 1, sharex=True)
     spans = _phase_spans_or_none(trace, "state_estimate.png")
     for ax in (ax_p, ax_r):
@@ -716,7 +717,7 @@ def plot_footsteps(trace: Trace) -> Figure:
     steps = _meta(trace, "steps")
     if not plan or not plan.get("steps"):
         raise MissingTraceData("trace.meta has no footstep plan")
-    fig = _figure(figsize=(8.0, 6.5))
+    fig = new_figure(figsize=(8.0, 6.5))
     ax = fig.add_subplot(1, 1, 1)
     arrow = 0.6 * sole.length
     start = {side: (x, y, yaw) for side, x, y, yaw in plan["start"]}

@@ -5,14 +5,9 @@ import itertools
 import math
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-
-def _figure(**kwargs) -> Figure:
-    fig = Figure(**kwargs)
-    FigureCanvasAgg(fig)
-    return fig
+from atlas_drake.analysis.plots import new_figure
 
 
 def _key(value):
@@ -22,7 +17,7 @@ def _key(value):
 
 def success_by_axis(rows: list[dict], axes: list[str]) -> Figure:
     """One panel per axis: the fraction of cases that walked all their steps, per value."""
-    fig = _figure(figsize=(4.0 * max(len(axes), 1), 3.8), layout="constrained")
+    fig = new_figure(figsize=(4.0 * max(len(axes), 1), 3.8), layout="constrained")
     panels = fig.subplots(1, max(len(axes), 1), squeeze=False)[0]
     for ax, axis in zip(panels, axes, strict=False):
         values = sorted({r[axis] for r in rows if axis in r}, key=_key)
@@ -50,7 +45,7 @@ def success_heatmap(rows: list[dict], a: str, b: str) -> Figure:
             cell = [r["success"] for r in rows if r[a] == x and r[b] == y]
             if cell:
                 rate[i, j] = np.mean(cell)
-    fig = _figure(figsize=(1.2 * len(va) + 3.0, 0.9 * len(vb) + 2.2), layout="constrained")
+    fig = new_figure(figsize=(1.2 * len(va) + 3.0, 0.9 * len(vb) + 2.2), layout="constrained")
     ax = fig.add_subplot()
     image = ax.imshow(rate, vmin=0.0, vmax=1.0, cmap="RdYlGn", origin="lower", aspect="auto")
     for i in range(len(vb)):
@@ -68,7 +63,7 @@ def success_heatmap(rows: list[dict], a: str, b: str) -> Figure:
 def push_polar(rows: list[dict]) -> Figure:
     """The largest push impulse survived in each direction (rows with push.direction
     and push.impulse), one curve per push time if that varies."""
-    fig = _figure(figsize=(6, 6), layout="constrained")
+    fig = new_figure(figsize=(6, 6), layout="constrained")
     ax = fig.add_subplot(projection="polar")
     times = sorted({r.get("push.time", "") for r in rows}, key=_key)
     for t in times:
