@@ -5,6 +5,7 @@ the walk records (phase changes, touch-downs, finished episodes), so that every 
 and every log is a function of the Context alone.
 """
 
+import copy
 from dataclasses import dataclass, field
 from enum import IntEnum
 
@@ -103,6 +104,8 @@ class Plan:
     phase_log: tuple = ()  # dicts: every phase change (time, phase, goal, sole poses)
     steps_log: tuple = ()  # dicts: every confirmed touch-down
     episodes: tuple = ()  # EpisodeLog of every finished episode, in order
+    recoveries: tuple = ()  # dicts: every swing given up and its foot put down
+    put_down: bool = False  # the swing foot is being put down (recovery), not stepping
     episode_counts: dict = field(default_factory=lambda: {n: 0 for n in AGENT_NAMES})
     footsteps: object = None  # planning.footsteps.FootstepPlan, made at initialization
     # The frame of the agents' compass states and actions: the yaw of the goal sole
@@ -112,6 +115,21 @@ class Plan:
     # The pelvis heading of the commanded postures in a turning walk (the planned yaw
     # of the next stance sole); None: upright with the stance soles' mean yaw [rad].
     pelvis_yaw: float | None = None
+
+    def __deepcopy__(self, memo):
+        # The framework copies the planner's state at every update. The records (tuples
+        # of finished entries, never changed once added), the swing and re-anchor
+        # motions and the footstep plan are immutable: shared. The arrays and the
+        # action being executed are copied. Generic deep copying cost a time that grew
+        # with the walk's records (0.8 ms an update after a few steps).
+        new = copy.copy(self)
+        new.q_cmd, new.v_cmd = self.q_cmd.copy(), self.v_cmd.copy()
+        new.commanded_com, new.goal_xy = self.commanded_com.copy(), self.goal_xy.copy()
+        new.episode_counts = dict(self.episode_counts)
+        if self.pending is not None:
+            new.pending = copy.copy(self.pending)
+            new.pending.q_last_approved = self.pending.q_last_approved.copy()
+        return new
 
     def status_vector(self) -> np.ndarray:
         """The ``planner_status`` output (PLANNER_STATUS_NAMES) of this plan."""

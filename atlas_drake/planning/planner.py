@@ -51,13 +51,23 @@ class Learners:
         # update works on a copy): copy the agents' lists of numbers as flat lists
         # (their items are immutable), 20x cheaper than a generic deep copy.
         agents = {name: _copy_agent(agent, memo) for name, agent in self.agents.items()}
-        return Learners(agents, copy.deepcopy(self.rng, memo))
+        return Learners(agents, copy_generator(self.rng))
+
+
+def copy_generator(rng: np.random.Generator) -> np.random.Generator:
+    """An independent generator in the same state as ``rng`` (the same stream follows):
+    3x cheaper than ``copy.deepcopy``, which pickles the bit generator."""
+    bit_generator = type(rng.bit_generator)(0)
+    bit_generator.state = rng.bit_generator.state
+    return np.random.Generator(bit_generator)
 
 
 def _copy_agent(agent, memo):
     new = copy.copy(agent)
     for name, value in vars(agent).items():
-        if isinstance(value, list) and (not value or isinstance(value[0], (int, float))):
+        if isinstance(value, np.random.Generator):
+            setattr(new, name, copy_generator(value))
+        elif isinstance(value, list) and (not value or isinstance(value[0], (int, float))):
             setattr(new, name, list(value))  # a flat list of numbers
         elif is_dataclass(value) and value.__dataclass_params__.frozen:
             pass  # immutable: shared
