@@ -109,6 +109,60 @@ def test_converge_waits_for_the_measured_com_then_swings(atlas):
     assert "touch-down" in h.dut.message(h.ctx)
 
 
+def test_push_in_single_support_puts_the_swing_foot_down_and_steps_again(atlas):
+    h = Harness(atlas, pretrain=True)
+    assert h.advance_until(GaitPhase.CONVERGE, 4.0)
+    q_stance = h.plan().q_cmd.copy()
+    h.set_state(q_stance)
+    assert h.advance_until(GaitPhase.SWING, h.ctx.get_time() + 0.1)
+    h.sim.AdvanceTo(h.ctx.get_time() + 0.6)  # the left foot is in the air, still
+    assert not h.plan().recoveries and not h.plan().put_down
+    z_before = h.plan().swing_motion.pose(h.ctx.get_time()).translation()[2]
+    assert z_before > 0.02
+    nq = atlas.plant.num_positions()
+    x = np.concatenate([q_stance, np.zeros(atlas.plant.num_velocities())])
+    # The capture point, not the CoM: the nominal posture's CoM (between the feet, off
+    # the right sole) moving back toward the sole's centre at the speed that puts the
+    # capture point there is no reason to put the foot down.
+    ctx = atlas.plant.CreateDefaultContext()
+    atlas.plant.SetPositions(ctx, atlas.q_nominal)
+    sole = sole_poses(atlas.plant, ctx, atlas.model)["right"].translation()
+    com = atlas.plant.CalcCenterOfMassPositionInWorld(ctx)
+    offset = com[1] - sole[1]
+    assert offset > 0.08  # outside the right sole
+    x_back = np.concatenate([atlas.q_nominal, np.zeros(atlas.plant.num_velocities())])
+    x_back[nq + 4] = -offset * np.sqrt(9.81 / (com[2] - sole[2]))  # v_WP y
+    h.dut.GetInputPort("estimated_state").FixValue(h.ctx, x_back)
+    h.sim.AdvanceTo(h.ctx.get_time() + 0.03)
+    assert not h.plan().recoveries
+    # A push to the right: the pelvis (and with it the CoM) moves at 0.4 m/s in -y; the
+    # capture point is ~0.12 m out, past the right sole's outer edge.
+    x[nq + 4] = -0.4  # v_WP y
+    h.dut.GetInputPort("estimated_state").FixValue(h.ctx, x)
+    h.sim.AdvanceTo(h.ctx.get_time() + 0.02)
+    plan = h.plan()
+    assert plan.phase == GaitPhase.SWING and plan.put_down
+    (record,) = plan.recoveries
+    assert record["swing"] == "left" and record["stance"] == "right"
+    assert record["capture_point_margin_m"] < -0.05
+    # The foot goes straight down where it is (no lift, no step forward) ...
+    t = h.ctx.get_time()
+    end = plan.swing_motion.pose(t + h.scenario.gait.put_down_duration).translation()
+    start = plan.swing_motion.pose(t).translation()
+    np.testing.assert_allclose(end[:2], start[:2], atol=1e-9)
+    assert end[2] < 0.0 < start[2]
+    # ... touch-down (the swing foot's force) is re-anchored without counting a step.
+    h.set_state(q_stance)
+    h.dut.GetInputPort("foot_normal_forces").FixValue(h.ctx, [200.0, 600.0])
+    assert h.advance_until(GaitPhase.REANCHOR, h.ctx.get_time() + 0.05)
+    plan = h.plan()
+    assert plan.steps_completed == 0 and not plan.steps_log and not plan.put_down
+    assert "touchdown_time" in plan.recoveries[0]
+    # Then the cycle shifts again to the same stance sole, for the same step.
+    assert h.advance_until(GaitPhase.SHIFT, h.ctx.get_time() + 1.2)
+    assert h.plan().goal_kind == "right"
+
+
 def test_converge_timeout_stops(atlas):
     h = Harness(atlas, pretrain=True)
     assert h.advance_until(GaitPhase.CONVERGE, 4.0)

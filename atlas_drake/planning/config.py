@@ -116,6 +116,13 @@ class GaitConfig:
     # Touch-down is looked for once this fraction of the swing path is done [-]:
     touchdown_search_fraction: float = 0.5
     thesis_limit_margin: float = 0.05  # the thesis map keeps this far off joint limits [rad]
+    # Recovery (``planning.phases``): a swing is given up and its foot put straight down
+    # where it is when the measured capture point p_WCm + v_WCm / w (w = sqrt(g / z),
+    # z the CoM's height over the stance sole) comes closer than ``put_down_margin`` to
+    # the stance sole's edge (negative: outside it); the gait then shifts and steps again.
+    recovery: bool = True
+    put_down_margin: float = 0.0  # [m]
+    put_down_duration: float = 0.4  # the lowering path's duration (then the probe) [s]
     # Walk to this feet-midpoint pose (``planning.footsteps``) instead of ``steps``
     # straight steps of ``step_length``; None: the straight walk.
     goal: GoalConfig | None = None
@@ -143,6 +150,8 @@ class GaitConfig:
         "converge_fraction": positive(1.0),
         "touchdown_search_fraction": Range(0.0, 1.0),
         "thesis_limit_margin": Range(0.0, 0.5, "rad"),
+        "put_down_margin": Range(-0.1, 0.1, "m"),
+        "put_down_duration": positive(10.0, "s"),
     }
 
     def validate(self, section: str = "gait") -> "GaitConfig":

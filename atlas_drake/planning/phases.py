@@ -17,7 +17,11 @@ Phases (``GaitPhase``), one tick per ``GaitConfig.planner_period``:
    solved for it each tick); whenever the commanded CoM
    leaves the stance sole's goal region (the swing leg's mass moves it) agent
    ``single_left`` / ``single_right`` acts to bring it back. Touch-down is confirmed by
-   the swing foot's contact force.
+   the swing foot's contact force. Recovery (``GaitConfig.recovery``): when the
+   measured capture point comes within ``put_down_margin`` of the stance sole's edge
+   (a push), the swing is given up: the foot is put straight down where it is
+   (``put_down_duration``, then the probe), touch-down is re-anchored as below, and
+   the cycle shifts and takes the same step again (``Plan.recoveries`` records it).
 5. REANCHOR (double support): the targets are re-anchored on the measured landed
    posture and moved, over ``reanchor_duration``, to the posture with both soles where
    they are, the CoM where it is, the pelvis upright at the nominal height (in a
@@ -39,6 +43,8 @@ Context's.
 """
 
 import copy
+import dataclasses
+import math
 
 import numpy as np
 
@@ -231,6 +237,10 @@ class GaitCycle:
         stance = plan.goal_kind
         swing = other_side(stance)
         leg = model.leg(swing)
+        if cfg.recovery and not plan.put_down:
+            margin = self.capture_point_margin(stance)
+            if margin < cfg.put_down_margin:
+                self._put_down(plan, t, stance, margin)
         # The swing sole follows its world path whatever the agent does to the body:
         # the swing leg's joints are solved each tick for the commanded body.
         q_before = plan.q_cmd[model.q_index[leg]].copy()
@@ -240,13 +250,17 @@ class GaitCycle:
         plan.v_cmd[leg] = (plan.q_cmd[model.q_index[leg]] - q_before) / cfg.planner_period
         plan.swing_force = swing_forces()[swing]
         agent_name = f"single_{stance}"
-        if plan.agent == agent_name or not self._driver.in_goal(plan, plan.q_cmd):
+        if not plan.put_down and (
+            plan.agent == agent_name or not self._driver.in_goal(plan, plan.q_cmd)
+        ):
             if plan.agent != agent_name:
                 self._driver.begin_episode(plan, agent_name, t)
             if self._driver.drive(plan, status, (stance,), agents, rng):
                 self._driver.end_episode(plan, t, reached=True)
                 plan.agent = None
-        lowering = t > plan.phase_start + cfg.touchdown_search_fraction * cfg.swing.duration
+        lowering = plan.put_down or (
+            t > plan.phase_start + cfg.touchdown_search_fraction * cfg.swing.duration
+        )
         if touched_down(plan.swing_force, cfg.swing.touchdown_force, lowering):
             if plan.agent is not None:
                 self._driver.end_episode(plan, t, reached=False)
@@ -254,15 +268,52 @@ class GaitCycle:
         elif t > plan.swing_motion.end_time:
             self.stop(plan, t, "touch-down was not confirmed by contact force")
 
+    def capture_point_margin(self, stance: str) -> float:
+        """Signed distance [m] of the measured capture point p_WCm + v_WCm / w (ground
+        projection; w = sqrt(g / z), z the CoM's height over the stance sole) to the
+        edge of the stance sole: positive inside, negative outside."""
+        view = self._view
+        X_WS = view.sole_poses((stance,))[stance]
+        com, v_com = view.com(), view.com_velocity()
+        height = max(com[2] - X_WS.translation()[2], 0.05)
+        omega = math.sqrt(9.81 / height)
+        capture = com[:2] + v_com[:2] / omega
+        return polygon.signed_distance(polygon.sole_polygon(X_WS), capture)
+
+    def _put_down(self, plan: Plan, t: float, stance: str, margin: float) -> None:
+        """Gives up the swing: the sole goes straight down from its commanded pose now."""
+        X_now = plan.swing_motion.pose(t)
+        lowering = dataclasses.replace(
+            self._config.swing, lift_height=0.0, duration=self._config.put_down_duration
+        )
+        xy = X_now.translation()[:2]
+        plan.swing_motion = SwingSolePath(X_now, xy, lowering, t)
+        plan.put_down = True
+        if plan.agent is not None:
+            self._driver.end_episode(plan, t, reached=False)
+            plan.agent, plan.pending = None, None
+        record = {
+            "t": t,
+            "swing": other_side(stance),
+            "stance": stance,
+            "steps_completed": plan.steps_completed,
+            "capture_point_margin_m": float(margin),
+            "swing_xy": [float(xy[0]), float(xy[1])],
+        }
+        plan.recoveries = (*plan.recoveries, record)
+
     def _touchdown(self, plan: Plan, t: float):
-        """Re-anchor on the measured landed posture, then normalise it (REANCHOR)."""
+        """Re-anchor on the measured landed posture, then normalise it (REANCHOR). A
+        put-down foot (recovery) is not a step: the same step is taken again."""
         view, model = self._view, self._view.model
         q_meas = view.plant.GetPositions(view.measured).copy()
         soles = view.sole_poses()
         com = view.com()
         q_start = q_meas.copy()
         q_start[model.q_index[self._back]] = self._q_nominal[model.q_index[self._back]]
-        plan.steps_completed += 1
+        put_down, plan.put_down = plan.put_down, False
+        if not put_down:
+            plan.steps_completed += 1
         footsteps = plan.footsteps
         R_WP = None
         if footsteps.turns:  # the pelvis turns to the next stance sole (or the goal)
@@ -297,7 +348,11 @@ class GaitCycle:
             "landing_yaw": _yaw(soles[swing]),
             "planned": list(footsteps.steps[plan.steps_completed - 1].pose),
         }
-        plan.steps_log = (*plan.steps_log, step)
+        if put_down:
+            landed = {"touchdown_time": t, "landing_xy": step["landing_xy"]}
+            plan.recoveries = (*plan.recoveries[:-1], {**plan.recoveries[-1], **landed})
+        else:
+            plan.steps_log = (*plan.steps_log, step)
         plan.phase, plan.phase_start = GaitPhase.REANCHOR, t
         plan.agent, plan.pending, plan.swing_force = None, None, 0.0
 

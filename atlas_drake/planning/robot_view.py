@@ -33,6 +33,12 @@ class RobotView:
         """Measured p_WCm (3) [m]."""
         return com_position(self.plant, self.measured, self.model)
 
+    def com_velocity(self) -> np.ndarray:
+        """Measured v_WCm (3) [m/s]."""
+        return self.plant.CalcCenterOfMassTranslationalVelocityInWorld(
+            self.measured, [self.model.instance]
+        )
+
     def commanded_com(self, q_cmd: np.ndarray) -> np.ndarray:
         """p_WCm (3) of commanded plant positions [m]."""
         self.plant.SetPositions(self._commanded, q_cmd)
