@@ -7,6 +7,7 @@ import pytest
 
 from atlas_drake.analysis.traces import Trace
 from atlas_drake.planning.agents import load_agents
+from atlas_drake.sim.disturbances import Disturbance
 from atlas_drake.sim.scenario import Scenario
 from atlas_drake.sim.walk import walk
 
@@ -15,6 +16,8 @@ from atlas_drake.sim.walk import walk
 def two_steps(tmp_path_factory):
     scenario = Scenario()
     scenario.gait.steps = 2
+    # A light tap (1 N s, sideways) in the first shift: drawn in the replay and plots.
+    scenario.disturbances = [Disturbance(time=1.0, duration=0.1, body="utorso", force=[0, 10, 0])]
     folder = tmp_path_factory.mktemp("walk")
     return walk(scenario, folder, replay=True, plots=True, progress=False), folder
 
@@ -64,6 +67,11 @@ def test_run_folder_contents(two_steps):
     assert len(pngs) >= 6, pngs
     html = (folder / "replay.html").read_text()
     assert "<html" in html.lower() and len(html) > 100_000
+    # The push: an arrow in the replay, in the trace's meta for the plots' markers.
+    meshcat = result.station.meshcat
+    assert meshcat.HasPath("disturbances/0/head") and meshcat.HasPath("disturbances/0/shaft")
+    assert trace.meta["disturbances"][0]["force"] == [0, 10, 0]
+    assert summary["recoveries"] == 0 and trace.meta["recoveries"] == []
     # The agents after the walk load back.
     agents = load_agents(folder / "weights.json", np.random.SeedSequence(0))
     assert set(agents) == {"double", "single_left", "single_right"}

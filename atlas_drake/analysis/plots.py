@@ -292,6 +292,36 @@ def _shade_phases(ax, spans) -> None:
         )
 
 
+def _mark_events(ax, trace: Trace) -> None:
+    """Marks the pushes (hatched spans labelled with their impulse) and the recoveries
+    (swing given up, the foot put down: dotted lines) of the trace's meta."""
+    pushes = trace.meta.get("disturbances") or []
+    for i, d in enumerate(pushes):
+        t0, dt = float(d["time"]), float(d["duration"])
+        impulse = float(np.linalg.norm(d["force"])) * dt
+        ax.axvspan(
+            t0,
+            t0 + dt,
+            facecolor="none",
+            edgecolor="tab:red",
+            hatch="////",
+            lw=0.8,
+            label="push" if i == 0 else None,
+        )
+        ax.annotate(
+            f"{impulse:.0f} N s on {d['body']}",
+            (t0 + dt, 1.0),
+            xycoords=("data", "axes fraction"),
+            xytext=(2, -10),
+            textcoords="offset points",
+            color="tab:red",
+            fontsize="x-small",
+        )
+    for i, r in enumerate(trace.meta.get("recoveries") or []):
+        label = "recovery: foot put down" if i == 0 else None
+        ax.axvline(float(r["t"]), color="tab:purple", ls=":", lw=1.2, label=label)
+
+
 def _time_axis(ax, t: np.ndarray) -> None:
     ax.set_xlabel("time [s]")
     if len(t) > 1:
@@ -493,6 +523,7 @@ def plot_margin(trace: Trace) -> Figure:
     ax.axhline(0.0, color="tab:red", lw=1.0, label="polygon edge")
     ax.set_ylabel("signed distance to the support polygon's edge [cm]")
     ax.set_title("Support margin (positive inside)")
+    _mark_events(ax, trace)
     _time_axis(ax, t)
     ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize="small")
     return fig
@@ -555,6 +586,7 @@ def plot_tracking(trace: Trace) -> Figure:
     )
     ax.set_yscale("log")
     ax.set_ylim(bottom=max(1e-3, float(np.min(err.max(axis=1), initial=1.0)) * 0.5))
+    _mark_events(ax, trace)
     _time_axis(ax, t)
     ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize="small")
     return fig

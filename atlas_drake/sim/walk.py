@@ -10,6 +10,7 @@ A fall, a stop of the planner or Ctrl-C end the simulation early; everything log
 up to then is still written.
 """
 
+import dataclasses
 import json
 import logging
 import math
@@ -19,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from pydrake.geometry import Box, Meshcat, Rgba
+from pydrake.geometry import Box, Cylinder, Meshcat, MeshcatCone, Rgba
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import EventStatus
 
@@ -146,6 +147,7 @@ def walk(
         save_all(trace, files["plots"], dpi, figure_format)
     if replay and station.visualizer is not None:
         station.visualizer.StopRecording()
+        draw_disturbances(station, context, scenario.disturbances)
         station.visualizer.PublishRecording()
         files["replay"] = folder / "replay.html"
         files["replay"].write_text(station.meshcat.StaticHtml())
@@ -275,6 +277,8 @@ def _trace(station, context, plan, scenario, pretrain) -> Trace:
             {"t": p["t"], "left": p["left"], "right": p["right"]} for p in plan.phase_log
         ],
         "steps": list(plan.steps_log),
+        "recoveries": list(plan.recoveries),
+        "disturbances": [dataclasses.asdict(d) for d in scenario.disturbances],
         "footsteps": footsteps_dict(plan.footsteps),
         "episodes": [vars(e) for e in plan.episodes],
         "scenario_yaml": dump_scenario(scenario),
@@ -314,6 +318,7 @@ def summarize(trace, scenario, wall, pretrain_wall, station, plan, context) -> d
         "fell": bool(fallen.max() > 0.5 or pelvis_z.min() < scenario.safety.fall_pelvis_height),
         "distance_m": feet_midpoint_distance(plan.phase_log),
         **pose_errors(plan.phase_log, footsteps),
+        "recoveries": len(plan.recoveries),  # swings given up, the foot put down
         "step_lengths_m": lengths,
         "min_step_length_m": min(lengths) if lengths else None,
         "time_per_step_s": durations.tolist(),
@@ -364,6 +369,51 @@ def pose_errors(phase_log, footsteps) -> dict:
         "final_position_error_m": math.hypot(x - gx, y - gy),
         "final_yaw_error_deg": abs(math.degrees(wrap(yaw - gyaw))),
     }
+
+
+#: How long a push's arrow stays in the replay at least (a 0.1 s push would show in
+#: three frames of the 32 fps recording) [s].
+ARROW_MIN_SHOWN = 0.5
+
+
+def draw_disturbances(station, context, disturbances) -> None:
+    """Each push as a red arrow in the recorded replay (``disturbances/<i>``): its tip on
+    the pushed point, along the force, 0.2 m per 100 N (0.15 to 0.6 m), shown from the
+    push's start for its duration or ``ARROW_MIN_SHOWN``, whichever is longer, following
+    the body (its pose from the logged state at each frame)."""
+    meshcat, recording = station.meshcat, station.visualizer.get_mutable_recording()
+    plant = station.plant
+    times, states = station.log("state", context)
+    if not len(times):
+        return
+    plant_context = plant.CreateDefaultContext()
+    red = Rgba(0.85, 0.1, 0.1, 0.9)
+    for i, d in enumerate(disturbances):
+        force = np.asarray(d.force, dtype=float)
+        magnitude = float(np.linalg.norm(force))
+        if magnitude == 0.0:
+            continue
+        length = float(np.clip(0.2 * magnitude / 100.0, 0.15, 0.6))
+        path = f"disturbances/{i}"
+        # Arrow frame A: tip at Ao, the arrow along -z_A (the cone opens along +z_A).
+        meshcat.SetObject(f"{path}/head", MeshcatCone(0.25 * length, 0.035, 0.035), red)
+        meshcat.SetObject(f"{path}/shaft", Cylinder(0.012, 0.75 * length), red)
+        meshcat.SetTransform(f"{path}/shaft", RigidTransform([0.0, 0.0, 0.625 * length]))
+        R_WA = RotationMatrix.MakeFromOneVector(-force / magnitude, 2)
+        body = plant.GetBodyByName(d.body)
+        recording.SetProperty(0, path, "visible", False)
+        end = d.time + max(d.duration, ARROW_MIN_SHOWN)
+        shown = np.flatnonzero((times >= d.time) & (times <= end))
+        for k in shown:
+            plant.SetPositionsAndVelocities(plant_context, states[k])
+            p_WBq = body.EvalPoseInWorld(plant_context) @ np.asarray(d.point, dtype=float)
+            frame = recording.frame(float(times[k]))
+            recording.SetTransform(frame, path, RigidTransform(R_WA, p_WBq))
+            recording.SetProperty(frame, path, "visible", True)
+        if len(shown):
+            recording.SetProperty(
+                recording.frame(float(times[shown[-1]]) + 0.05), path, "visible", False
+            )
 
 
 def draw_footsteps(meshcat, footsteps, z: float = 0.001) -> None:
