@@ -12,7 +12,13 @@ e.g. ``python -m atlas_drake.exams push --json``.
 ``push`` (not in the default list: it runs about a hundred simulations) bisects, for
 8 horizontal directions, the largest 0.1 s push on the utorso origin the robot survives
 at three moments (``PUSH_MOMENTS``): standing, mid double-support shift and mid single
-support of a walk.
+support of a walk (``--moments`` picks some); ``--plot FILE`` draws them on a polar
+plot. ``push --check N_S [N_S ...]`` instead pushes once per direction with that
+impulse (one per moment) and reports which were survived, e.g. to check the figures
+of one scenario against another's::
+
+    python -m atlas_drake.exams push --json --plot push_polar.png
+    python -m atlas_drake.exams push --check 60 31 30 --json
 """
 
 import copy
@@ -20,12 +26,14 @@ import json
 import sys
 import time
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 from pydrake.systems.analysis import SimulatorStatus
 from pydrake.systems.framework import EventStatus
 
-from atlas_drake.cli import OneLineParser
+from atlas_drake.analysis.sweep_plots import push_exam_polar
+from atlas_drake.cli import FIGURE_FORMATS, OneLineParser
 from atlas_drake.control.wrench import DIAGNOSTIC_NAMES
 from atlas_drake.kinematics.motion import Sinusoid
 from atlas_drake.planning.agents import make_agents
@@ -372,6 +380,17 @@ def push_survival(
     return {"moment": moment, "directions": out, "min_survived_n_s": min(survived)}
 
 
+def push_check(scenario: Scenario, moment: str, impulse: float, directions: int = 8) -> dict:
+    """One push of ``impulse`` [N s] in each of ``directions`` horizontal directions at
+    ``moment`` (``run_push``): whether each was survived, and whether all were."""
+    out = {}
+    for i in range(directions):
+        deg = 360.0 * i / directions
+        out[f"{deg:g}"] = run_push(scenario, deg, impulse, moment)["survived"]
+    return {"moment": moment, "impulse_n_s": impulse, "survived": out,
+            "all_survived": all(out.values())}  # fmt: skip
+
+
 def _copy(scenario: Scenario) -> Scenario:
     return load_scenario(defaults=scenario)
 
@@ -396,6 +415,20 @@ def main(argv=None) -> int:
         "exams", nargs="*", help="exams to run (stand, tracking, step, push); overrides --only"
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument(
+        "--moments",
+        default=",".join(PUSH_MOMENTS),
+        help=f"push: comma-separated moments (of {', '.join(PUSH_MOMENTS)})",
+    )
+    parser.add_argument(
+        "--check",
+        type=float,
+        nargs="+",
+        metavar="N_S",
+        help="push: instead of bisecting, one push of this impulse [N s] in each direction "
+        "(one value, or one per moment)",
+    )
+    parser.add_argument("--plot", metavar="FILE", help="push: the polar plot (png, pdf, svg)")
     args = parser.parse_args(argv)
     try:
         scenario = load_scenario(args.scenario, data=args.scenario_text, assignments=args.set)
@@ -407,6 +440,16 @@ def main(argv=None) -> int:
     if unknown:
         print(f"error: unknown exam(s): {', '.join(sorted(unknown))}", file=sys.stderr)
         return 2
+    moments = args.moments.split(",")
+    if set(moments) - set(PUSH_MOMENTS):
+        print(f"error: --moments takes {', '.join(PUSH_MOMENTS)}", file=sys.stderr)
+        return 2
+    if args.check is not None and len(args.check) not in (1, len(moments)):
+        print(f"error: --check takes 1 or {len(moments)} impulses", file=sys.stderr)
+        return 2
+    if args.plot is not None and Path(args.plot).suffix.lstrip(".") not in FIGURE_FORMATS:
+        print(f"error: --plot must end in one of {', '.join(FIGURE_FORMATS)}", file=sys.stderr)
+        return 2
     out = {}
     if "stand" in chosen:
         out["stand"] = run_stand(scenario)
@@ -414,8 +457,15 @@ def main(argv=None) -> int:
         out["tracking"] = {m: run_tracking(scenario, m) for m in ("computed_torque", "pd_gravity")}
     if "step" in chosen:
         out["step"] = run_load_transfer(scenario)
-    if "push" in chosen:
-        out["push"] = {m: push_survival(scenario, m) for m in PUSH_MOMENTS}
+    if "push" in chosen and args.check is not None:
+        impulses = args.check * len(moments) if len(args.check) == 1 else args.check
+        out["push_check"] = {
+            m: push_check(scenario, m, j) for m, j in zip(moments, impulses, strict=True)
+        }
+    elif "push" in chosen:
+        out["push"] = {m: push_survival(scenario, m) for m in moments}
+        if args.plot:
+            push_exam_polar(out["push"]).savefig(args.plot, dpi=110)
     print(json.dumps(out, indent=None if args.json else 2))
     return 0
 

@@ -57,3 +57,28 @@ def test_run_push_standing_tells_survival_from_a_fall():
     assert not big["survived"]
     with pytest.raises(ValueError, match="moment"):
         exams.run_push(Scenario(), 0.0, 10.0, "jumping")
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["push", "--moments", "shift,jumping"], "--moments takes"),
+        (["push", "--check", "10", "20"], "--check takes 1 or 3"),
+        (["push", "--plot", "polar.gif"], "--plot must end in"),
+    ],
+)
+def test_push_exam_bad_options_are_one_line_errors(argv, message, capsys):
+    assert exams.main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_push_exam_polar_draws_one_closed_curve_per_moment():
+    from atlas_drake.analysis.sweep_plots import push_exam_polar
+
+    directions = {f"{45 * i:g}": {"survived_n_s": 10.0 + i, "fell_n_s": 12.5 + i} for i in range(8)}
+    results = {m: {"directions": directions, "min_survived_n_s": 10.0} for m in ("a", "b")}
+    (ax,) = push_exam_polar(results).axes
+    assert ax.name == "polar" and len(ax.lines) == 2
+    r = ax.lines[0].get_ydata()
+    assert len(r) == 9 and r[0] == r[-1] == 10.0 and r[3] == 13.0

@@ -63,9 +63,8 @@ def success_heatmap(rows: list[dict], a: str, b: str) -> Figure:
 def push_polar(rows: list[dict]) -> Figure:
     """The largest push impulse survived in each direction (rows with push.direction
     and push.impulse), one curve per push time if that varies."""
-    fig = new_figure(figsize=(6, 6), layout="constrained")
-    ax = fig.add_subplot(projection="polar")
     times = sorted({r.get("push.time", "") for r in rows}, key=_key)
+    curves = {}
     for t in times:
         mine = [r for r in rows if r.get("push.time", "") == t]
         directions = sorted({float(r["push.direction"]) for r in mine})
@@ -77,10 +76,30 @@ def push_polar(rows: list[dict]) -> Figure:
                 if float(r["push.direction"]) == d and r["success"]
             ]
             best.append(max(survived, default=0.0))
-        theta = np.radians(directions + directions[:1])
-        ax.plot(theta, best + best[:1], "o-", label=f"push at t = {t} s" if t != "" else None)
+        curves[f"push at t = {t} s" if t != "" else None] = (directions, best)
+    return polar_survival(curves)
+
+
+def push_exam_polar(results: dict) -> Figure:
+    """The push exam's (``exams.push_survival``) largest impulse survived per direction,
+    one curve per moment (``results``: moment -> its push_survival dict)."""
+    curves = {}
+    for moment, result in results.items():
+        directions = [float(d) for d in result["directions"]]
+        best = [v["survived_n_s"] for v in result["directions"].values()]
+        curves[f"{moment} (min {result['min_survived_n_s']:g} N s)"] = (directions, best)
+    return polar_survival(curves)
+
+
+def polar_survival(curves: dict) -> Figure:
+    """label -> (directions [deg], largest impulse survived [N s]): closed polar curves."""
+    fig = new_figure(figsize=(6, 6), layout="constrained")
+    ax = fig.add_subplot(projection="polar")
+    for label, (directions, best) in curves.items():
+        theta = np.radians(list(directions) + list(directions[:1]))
+        ax.plot(theta, list(best) + list(best[:1]), "o-", label=label)
     ax.set_title("Largest push survived [N s] by direction (0 deg forward, 90 deg left)")
-    if len(times) > 1 or times != [""]:
+    if any(label is not None for label in curves):
         ax.legend(loc="lower left", fontsize="small")
     return fig
 
