@@ -25,6 +25,8 @@ writes. A case whose folder has a ``summary.json`` is finished: a rerun skips it
 import itertools
 import json
 import math
+import subprocess
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -48,6 +50,9 @@ RESULT_FIELDS = (
     "sim_time_s",
     "wall_time_s",
     "end_reason",
+    "recoveries",
+    "final_position_error_m",  # goal walks: the feet midpoint's final pose error
+    "final_yaw_error_deg",
 )
 PUSH_AXES = ("push.impulse", "push.direction", "push.time", "push.duration", "push.body")
 PUSH_DEFAULTS = {"impulse": 0.0, "direction": 0.0, "time": 1.0, "duration": 0.1, "body": "utorso"}
@@ -161,13 +166,29 @@ def case_id(index: int, case: dict) -> str:
 
 
 def run_case(scenario_yaml: str, folder: str, plots: bool = False, replay: bool = False) -> dict:
-    """One case, as ``python -m atlas_drake.run --scenario folder/scenario.yaml`` runs it
-    (the Dask task): returns its summary plus the walk's exit status."""
-    from atlas_drake.sim.walk import walk
+    """One case (the Dask task): ``python -m atlas_drake.run --scenario
+    folder/scenario.yaml --out folder`` in a fresh interpreter, which this task waits for;
+    returns the case's summary (with the walk's exit status). Raises RuntimeError when
+    the run wrote no summary (its last line of stderr says why).
 
-    scenario = load_scenario(data=scenario_yaml)
-    result = walk(scenario, Path(folder), replay=replay, plots=plots, progress=False)
-    return {**result.summary, "exit_status": result.exit_status}
+    A process per case, not the walk in the worker's task thread: there a minute of
+    Python holding the GIL shares it with the worker's own threads, and 8 one-step
+    cases on 2 workers ran only 1.3x faster than on 1 (``benchmarks/bench_sweep.py``).
+    It is also, by construction, the same run as the command's."""
+    folder = Path(folder)
+    scenario_file = folder / "scenario.yaml"
+    folder.mkdir(parents=True, exist_ok=True)
+    scenario_file.write_text(scenario_yaml)
+    command = [sys.executable, "-m", "atlas_drake.run", "--scenario", str(scenario_file)]
+    command += ["--out", str(folder), "--quiet"]
+    command += [] if plots else ["--no-plots"]
+    command += [] if replay else ["--no-replay"]
+    done = subprocess.run(command, capture_output=True, text=True, check=False)
+    summary_file = folder / "summary.json"
+    if not summary_file.is_file():
+        last = (done.stderr.strip().splitlines() or ["(no output)"])[-1]
+        raise RuntimeError(f"case {folder.name}: exit status {done.returncode}: {last}")
+    return json.loads(summary_file.read_text())
 
 
 def result_row(case_index: int, case: dict, summary: dict) -> dict:
