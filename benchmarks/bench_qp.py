@@ -38,6 +38,7 @@ sys.path.insert(0, str(ROOT))
 import daqp  # noqa: E402
 import osqp  # noqa: E402
 import scipy.sparse as sp  # noqa: E402
+from bench_walk import walk_ratio  # noqa: E402
 from pydrake.solvers import MathematicalProgram, OsqpSolver  # noqa: E402
 
 from atlas_drake.control.whole_body_qp import STAGES  # noqa: E402
@@ -275,60 +276,6 @@ def compare_solvers(records: list) -> dict:
 # ----------------------------------------------------------------------- walk
 #: Simulated time of the walk ratio [s]: a 2-step walk of the default scenario (seed 0)
 #: takes about 13.5 s to walk both steps and stand.
-WALK_SIM_TIME = 14.0
-
-
-def walk_ratio(mode: str) -> dict:
-    """A 2-step walk (seed 0, pre-trained agents) for ``WALK_SIM_TIME`` against the plant
-    alone for the same time and step; wall and CPU (process) time of AdvanceTo only.
-    On a shared, loaded machine the CPU-time ratio is the steadier figure."""
-    from atlas_drake.exams import _walk_station
-
-    scenario = Scenario()
-    scenario.gait.steps = 2
-    if mode.endswith(":perfect"):  # the exact state: the controller without the sensing
-        mode = mode.removesuffix(":perfect")
-        scenario.sensors.mode = "perfect"
-    if mode.startswith("whole_body_qp@"):
-        scenario.controller.mode = "whole_body_qp"
-        scenario.controller.whole_body_qp.solve_period = 1e-3 * float(mode.split("@")[1])
-    else:
-        scenario.controller.mode = mode
-    station = _walk_station(scenario)
-    simulator = make_simulator(station)
-    wall, cpu = time.perf_counter(), time.process_time()
-    simulator.AdvanceTo(WALK_SIM_TIME)
-    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-    planner = station.targets.GetSubsystemByName("planner")
-    plant_wall, plant_cpu = plant_alone(WALK_SIM_TIME)
-    ticks = station.controller.tick_times_us
-    return {
-        "mode": mode,
-        "steps_completed": planner.plan(
-            planner.GetMyContextFromRoot(simulator.get_context())
-        ).steps_completed,
-        "sim_time_s": WALK_SIM_TIME,
-        "walk_wall_s": wall,
-        "walk_cpu_s": cpu,
-        "plant_alone_wall_s": plant_wall,
-        "plant_alone_cpu_s": plant_cpu,
-        "walk_over_plant_ratio": wall / plant_wall,
-        "walk_over_plant_cpu_ratio": cpu / plant_cpu,
-        "controller_tick_us_mean": float(np.mean(ticks)),
-        "controller_tick_us_median": float(np.median(ticks)),
-        "controller_share_of_walk": float(np.sum(ticks) * 1e-6 / wall),
-    }
-
-
-def plant_alone(duration: float) -> tuple[float, float]:
-    """(wall, CPU) seconds of the plant alone (bench_standing.plant_only's diagram)."""
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    from bench_standing import plant_only
-
-    result = plant_only(Scenario(), duration)
-    return result["wall_s"], result["cpu_s"]
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object")
