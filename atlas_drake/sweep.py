@@ -27,11 +27,16 @@ from atlas_drake.sim.sweep import (
 )
 
 
-def _progress(done: int, total: int, failures: int, start: float, quiet: bool) -> None:
+def _progress(
+    done: int, total: int, failures: int, start: float, quiet: bool, skipped: int = 0
+) -> None:
+    """The progress line; the time left from the cases this run finished (not the
+    ``skipped`` ones a previous run did)."""
     if quiet:
         return
     elapsed = time.perf_counter() - start
-    left = f"{elapsed / done * (total - done):5.0f} s" if done else "    ?"
+    ran = done - skipped
+    left = f"{elapsed / ran * (total - done):5.0f} s" if ran > 0 else "    ?"
     frac = done / max(total, 1)
     bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
     line = f"[{bar}] {done}/{total} cases, {failures} failed, {elapsed:5.0f} s, left {left}"
@@ -56,7 +61,8 @@ def run_sweep(spec, out: Path, workers: int | None, scheduler: str | None, quiet
             rows[index] = result_row(index, case, summary)
     start = time.perf_counter()
     failures = sum(not r["success"] for r in rows.values())
-    _progress(len(rows), len(prepared), failures, start, quiet)
+    skipped = len(rows)
+    _progress(len(rows), len(prepared), failures, start, quiet, skipped)
     if todo:
         if scheduler:
             client, cluster = Client(scheduler), None
@@ -66,18 +72,34 @@ def run_sweep(spec, out: Path, workers: int | None, scheduler: str | None, quiet
                 n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
             )
             client = Client(cluster)
+            client.wait_for_workers(n)
         try:
-            futures = {
-                client.submit(
-                    run_case, text, str(folder), spec.plots, spec.replay, key=folder.name
-                ): (index, case)
-                for index, case, folder, text in todo
-            }
-            for future in as_completed(futures):
-                index, case = futures[future]
+            # As many cases in flight as the cluster has threads, the next one submitted
+            # as one finishes. Submitted all at once, the scheduler gave 23 of 25
+            # minute-long cases to one of two workers and never moved them (it cannot
+            # know a task's length before one has run).
+            slots = max(sum(w["nthreads"] for w in client.scheduler_info()["workers"].values()), 1)
+            queue = iter(todo)
+            futures = {}
+
+            def submit_next(running):
+                for index, case, folder, text in queue:
+                    future = client.submit(
+                        run_case, text, str(folder), spec.plots, spec.replay, key=folder.name
+                    )
+                    futures[future] = (index, case)
+                    running.add(future)
+                    return
+
+            running = as_completed()
+            for _ in range(slots):
+                submit_next(running)
+            for future in running:
+                index, case = futures.pop(future)
                 rows[index] = result_row(index, case, future.result())
                 failures += not rows[index]["success"]
-                _progress(len(rows), len(prepared), failures, start, quiet)
+                _progress(len(rows), len(prepared), failures, start, quiet, skipped)
+                submit_next(running)
         finally:
             client.close()
             if cluster is not None:
