@@ -89,3 +89,12 @@ def test_a_case_gives_the_same_summary_alone_and_in_the_sweep(tmp_path):
     # Resumable: the finished case is not run again.
     (again,) = run_sweep(spec, out, workers=1, scheduler=None, quiet=True)
     assert again == row
+
+
+def test_the_example_specs_load():
+    from pathlib import Path
+
+    specs = sorted((Path(__file__).resolve().parents[1] / "examples" / "sweeps").glob("*.yaml"))
+    assert len(specs) >= 3
+    for path in specs:
+        assert load_spec(path).expand(), path
