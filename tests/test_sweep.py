@@ -91,10 +91,25 @@ def test_a_case_gives_the_same_summary_alone_and_in_the_sweep(tmp_path):
     assert again == row
 
 
-def test_the_example_specs_load():
+def test_the_example_specs_load_and_their_rows_draw():
     from pathlib import Path
+
+    from atlas_drake.analysis.sweep_plots import sweep_figures
 
     specs = sorted((Path(__file__).resolve().parents[1] / "examples" / "sweeps").glob("*.yaml"))
     assert len(specs) >= 3
     for path in specs:
-        assert load_spec(path).expand(), path
+        cases = load_spec(path).expand()
+        # Made-up outcomes: the figures of every spec's axes (a goal pose is a mapping).
+        rows = [{**case, "success": i % 2 == 0} for i, case in enumerate(cases)]
+        figures = sweep_figures(rows, list(cases[0]))
+        assert "success_by_axis" in figures, path
+
+
+def test_an_interrupted_case_is_not_finished(tmp_path):
+    from atlas_drake.sim.sweep import finished_summary
+
+    (tmp_path / "summary.json").write_text(json.dumps({"exit_status": 0, "interrupted": False}))
+    assert finished_summary(tmp_path)["exit_status"] == 0
+    (tmp_path / "summary.json").write_text(json.dumps({"exit_status": 130, "interrupted": True}))
+    assert finished_summary(tmp_path) is None

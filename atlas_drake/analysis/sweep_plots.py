@@ -10,6 +10,12 @@ from matplotlib.figure import Figure
 from atlas_drake.analysis.plots import new_figure
 
 
+def _label(value):
+    """An axis value as a set member: numbers and text as they are, anything else (a goal
+    pose's mapping, a list) by its text."""
+    return value if isinstance(value, (int, float, str)) or value is None else str(value)
+
+
 def _key(value):
     """Sort key of axis values: numbers by value, the rest by text."""
     return (0, float(value), "") if isinstance(value, (int, float)) else (1, 0.0, str(value))
@@ -20,9 +26,9 @@ def success_by_axis(rows: list[dict], axes: list[str]) -> Figure:
     fig = new_figure(figsize=(4.0 * max(len(axes), 1), 3.8), layout="constrained")
     panels = fig.subplots(1, max(len(axes), 1), squeeze=False)[0]
     for ax, axis in zip(panels, axes, strict=False):
-        values = sorted({r[axis] for r in rows if axis in r}, key=_key)
-        rates = [np.mean([r["success"] for r in rows if r.get(axis) == v]) for v in values]
-        counts = [sum(r.get(axis) == v for r in rows) for v in values]
+        values = sorted({_label(r[axis]) for r in rows if axis in r}, key=_key)
+        rates = [np.mean([r["success"] for r in rows if _label(r.get(axis)) == v]) for v in values]
+        counts = [sum(_label(r.get(axis)) == v for r in rows) for v in values]
         ax.bar(range(len(values)), rates, color="tab:green", alpha=0.75)
         for i, (rate, n) in enumerate(zip(rates, counts, strict=True)):
             ax.text(i, rate + 0.02, f"{rate:.0%} of {n}", ha="center", fontsize="small")
@@ -37,12 +43,12 @@ def success_by_axis(rows: list[dict], axes: list[str]) -> Figure:
 
 def success_heatmap(rows: list[dict], a: str, b: str) -> Figure:
     """The success rate of every (a, b) pair of values."""
-    va = sorted({r[a] for r in rows}, key=_key)
-    vb = sorted({r[b] for r in rows}, key=_key)
+    va = sorted({_label(r.get(a)) for r in rows}, key=_key)
+    vb = sorted({_label(r.get(b)) for r in rows}, key=_key)
     rate = np.full((len(vb), len(va)), np.nan)
     for i, y in enumerate(vb):
         for j, x in enumerate(va):
-            cell = [r["success"] for r in rows if r[a] == x and r[b] == y]
+            cell = [r["success"] for r in rows if _label(r.get(a)) == x and _label(r.get(b)) == y]
             if cell:
                 rate[i, j] = np.mean(cell)
     fig = new_figure(figsize=(1.2 * len(va) + 3.0, 0.9 * len(vb) + 2.2), layout="constrained")

@@ -237,7 +237,8 @@ def prepare_cases(spec: Spec, out: Path) -> list[tuple[int, dict, Path, str]]:
 
 
 def finished_summary(folder: Path) -> dict | None:
-    """The summary of a finished case (its summary.json), or None."""
+    """The summary of a finished case (its summary.json), or None: also for a case that
+    was interrupted (Ctrl-C reaches the case's run too, which saves what it logged)."""
     path = Path(folder) / "summary.json"
     if not path.is_file():
         return None
@@ -245,5 +246,6 @@ def finished_summary(folder: Path) -> dict | None:
         summary = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError):
         return None
-    summary.setdefault("exit_status", summary.get("exit_status"))
+    if summary.get("interrupted") or summary.get("exit_status") == 130:
+        return None
     return summary
