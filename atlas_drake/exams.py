@@ -450,6 +450,12 @@ def main(argv=None) -> int:
     if args.plot is not None and Path(args.plot).suffix.lstrip(".") not in FIGURE_FORMATS:
         print(f"error: --plot must end in one of {', '.join(FIGURE_FORMATS)}", file=sys.stderr)
         return 2
+    if args.plot is not None and not Path(args.plot).resolve().parent.is_dir():
+        print(f"error: --plot: no folder {Path(args.plot).parent}", file=sys.stderr)
+        return 2
+    if args.plot is not None and args.check is not None:
+        print("error: --plot draws the bisection; --check has nothing to draw", file=sys.stderr)
+        return 2
     out = {}
     if "stand" in chosen:
         out["stand"] = run_stand(scenario)
@@ -464,9 +470,9 @@ def main(argv=None) -> int:
         }
     elif "push" in chosen:
         out["push"] = {m: push_survival(scenario, m) for m in moments}
-        if args.plot:
-            push_exam_polar(out["push"]).savefig(args.plot, dpi=110)
     print(json.dumps(out, indent=None if args.json else 2))
+    if "push" in out and args.plot:
+        push_exam_polar(out["push"]).savefig(args.plot, dpi=110)
     return 0
 
 

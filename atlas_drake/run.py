@@ -4,7 +4,8 @@ a goal pose of its feet midpoint (--goal X Y YAW) with turns, side and backward 
 Pre-trains the three Q-learning agents with the curriculum (or loads them with
 --weights), builds the diagram (plant, sensors and state estimator, whole-body QP
 controller (or a baseline: --controller), gait planner, support-polygon safety system,
-target smoother), simulates the walk, and writes a run folder: summary.json, traces.npz, plots/, replay.html and weights.json.
+target smoother), simulates the walk, and writes a run folder: summary.json,
+traces.npz, plots/, replay.html and weights.json.
 
 Exit status: 0 when every requested step was walked; 3 when the robot fell; 1 when
 the planner stopped for another reason (a missed touch-down or a timeout); 2 for bad

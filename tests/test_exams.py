@@ -65,6 +65,8 @@ def test_run_push_standing_tells_survival_from_a_fall():
         (["push", "--moments", "shift,jumping"], "--moments takes"),
         (["push", "--check", "10", "20"], "--check takes 1 or 3"),
         (["push", "--plot", "polar.gif"], "--plot must end in"),
+        (["push", "--plot", "no/such/folder/polar.png"], "--plot: no folder"),
+        (["push", "--check", "30", "--plot", "polar.png"], "--check has nothing to draw"),
     ],
 )
 def test_push_exam_bad_options_are_one_line_errors(argv, message, capsys):

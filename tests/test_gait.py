@@ -143,14 +143,17 @@ def test_push_in_single_support_puts_the_swing_foot_down_and_steps_again(atlas):
     plan = h.plan()
     assert plan.phase == GaitPhase.SWING and plan.put_down
     (record,) = plan.recoveries
-    assert record["swing"] == "left" and record["stance"] == "right"
+    assert record["swing"] == "left" and record["stance"] == "right" and record["step_index"] == 0
     assert record["capture_point_margin_m"] < -0.05
     # The foot goes straight down where it is (no lift, no step forward) ...
-    t = h.ctx.get_time()
+    t = plan.swing_motion.t0  # the tick the push was seen
     end = plan.swing_motion.pose(t + h.scenario.gait.put_down_duration).translation()
     start = plan.swing_motion.pose(t).translation()
     np.testing.assert_allclose(end[:2], start[:2], atol=1e-9)
     assert end[2] < 0.0 < start[2]
+    # at once: half-way down at half the time (a quintic), not hovering first
+    half = plan.swing_motion.pose(t + 0.5 * h.scenario.gait.put_down_duration).translation()
+    assert half[2] == pytest.approx(0.5 * (start[2] + end[2]), abs=1e-9)
     # ... touch-down (the swing foot's force) is re-anchored without counting a step.
     h.set_state(q_stance)
     h.dut.GetInputPort("foot_normal_forces").FixValue(h.ctx, [200.0, 600.0])

@@ -279,6 +279,30 @@ class SwingSolePath:
         return RigidTransform(R, p)
 
 
+class PutDownPath:
+    """The swing sole put straight down where it is (the planner's recovery): from
+    ``X_WS_start`` its height follows a quintic (zero velocity at both ends) down to
+    ``-plan.landing_depth`` over ``duration``, then ``plan``'s probe; x, y and the
+    orientation are kept. A sole already below the landing depth keeps descending."""
+
+    def __init__(self, X_WS_start: RigidTransform, plan: SwingPlan, t0: float, duration: float):
+        self.R_WS = X_WS_start.rotation()
+        self.p_start = X_WS_start.translation().copy()
+        self.z_end = min(-plan.landing_depth, float(self.p_start[2]))
+        self.plan, self.t0, self.duration = plan, float(t0), float(duration)
+        self.end_time = self.t0 + self.duration + plan.probe_duration
+
+    def pose(self, t: float) -> RigidTransform:
+        tau, p = t - self.t0, self.p_start.copy()
+        if tau <= self.duration:
+            s = smoothstep5(max(tau, 0.0) / self.duration)[0]
+            p[2] = self.p_start[2] + (self.z_end - self.p_start[2]) * s
+        else:
+            s = min((tau - self.duration) / self.plan.probe_duration, 1.0)
+            p[2] = self.z_end - self.plan.probe_depth * s
+        return RigidTransform(self.R_WS, p)
+
+
 def place_on_sole(solver: PostureSolver, q: np.ndarray, side: str, X_WS: RigidTransform):
     """q with its floating base moved so that sole ``side`` is at X_WS."""
     return solver.solve(q, PostureTasks({side: X_WS}, upright=False), free_legs=())

@@ -122,7 +122,8 @@ class GaitConfig:
     # the stance sole's edge (negative: outside it); the gait then shifts and steps again.
     recovery: bool = True
     put_down_margin: float = 0.0  # [m]
-    put_down_duration: float = 0.4  # the lowering path's duration (then the probe) [s]
+    put_down_duration: float = 0.4  # the straight lowering's duration (then the probe) [s]
+    max_put_downs: int = 3  # swings of one step given up before the planner stops [-]
     # Walk to this feet-midpoint pose (``planning.footsteps``) instead of ``steps``
     # straight steps of ``step_length``; None: the straight walk.
     goal: GoalConfig | None = None
@@ -152,6 +153,7 @@ class GaitConfig:
         "thesis_limit_margin": Range(0.0, 0.5, "rad"),
         "put_down_margin": Range(-0.1, 0.1, "m"),
         "put_down_duration": positive(10.0, "s"),
+        "max_put_downs": Range(0, 100),
     }
 
     def validate(self, section: str = "gait") -> "GaitConfig":

@@ -43,7 +43,6 @@ Context's.
 """
 
 import copy
-import dataclasses
 import math
 
 import numpy as np
@@ -52,6 +51,7 @@ from atlas_drake.kinematics.motion import PostureShift
 from atlas_drake.kinematics.posture import (
     PostureSolver,
     PostureTasks,
+    PutDownPath,
     SwingSolePath,
     place_on_sole,
     swing_leg_ik,
@@ -237,9 +237,15 @@ class GaitCycle:
         stance = plan.goal_kind
         swing = other_side(stance)
         leg = model.leg(swing)
-        if cfg.recovery and not plan.put_down:
+        landing = t > plan.phase_start + cfg.touchdown_search_fraction * cfg.swing.duration
+        if cfg.recovery and not plan.put_down and not landing:
             margin = self.capture_point_margin(stance)
             if margin < cfg.put_down_margin:
+                tries = sum(r["step_index"] == plan.steps_completed for r in plan.recoveries)
+                if tries >= cfg.max_put_downs:
+                    self.stop(plan, t, f"pushed off balance: step {plan.steps_completed + 1} "
+                              f"given up {tries} times")  # fmt: skip
+                    return
                 self._put_down(plan, t, stance, margin)
         # The swing sole follows its world path whatever the agent does to the body:
         # the swing leg's joints are solved each tick for the commanded body.
@@ -258,15 +264,13 @@ class GaitCycle:
             if self._driver.drive(plan, status, (stance,), agents, rng):
                 self._driver.end_episode(plan, t, reached=True)
                 plan.agent = None
-        lowering = plan.put_down or (
-            t > plan.phase_start + cfg.touchdown_search_fraction * cfg.swing.duration
-        )
-        if touched_down(plan.swing_force, cfg.swing.touchdown_force, lowering):
+        if touched_down(plan.swing_force, cfg.swing.touchdown_force, plan.put_down or landing):
             if plan.agent is not None:
                 self._driver.end_episode(plan, t, reached=False)
             self._touchdown(plan, t)
         elif t > plan.swing_motion.end_time:
-            self.stop(plan, t, "touch-down was not confirmed by contact force")
+            what = "the put-down foot's" if plan.put_down else "touch-down"
+            self.stop(plan, t, f"{what} was not confirmed by contact force")
 
     def capture_point_margin(self, stance: str) -> float:
         """Signed distance [m] of the measured capture point p_WCm + v_WCm / w (ground
@@ -283,11 +287,9 @@ class GaitCycle:
     def _put_down(self, plan: Plan, t: float, stance: str, margin: float) -> None:
         """Gives up the swing: the sole goes straight down from its commanded pose now."""
         X_now = plan.swing_motion.pose(t)
-        lowering = dataclasses.replace(
-            self._config.swing, lift_height=0.0, duration=self._config.put_down_duration
-        )
         xy = X_now.translation()[:2]
-        plan.swing_motion = SwingSolePath(X_now, xy, lowering, t)
+        cfg = self._config
+        plan.swing_motion = PutDownPath(X_now, cfg.swing, t, cfg.put_down_duration)
         plan.put_down = True
         if plan.agent is not None:
             self._driver.end_episode(plan, t, reached=False)
@@ -296,7 +298,7 @@ class GaitCycle:
             "t": t,
             "swing": other_side(stance),
             "stance": stance,
-            "steps_completed": plan.steps_completed,
+            "step_index": plan.steps_completed,  # the step given up (taken again), from 0
             "capture_point_margin_m": float(margin),
             "swing_xy": [float(xy[0]), float(xy[1])],
         }
@@ -336,22 +338,22 @@ class GaitCycle:
         stance = plan.goal_kind
         swing = other_side(stance)
         land, base = soles[swing].translation(), soles[stance].translation()
-        step = {
-            "index": plan.steps_completed,
-            "swing": swing,
-            "stance": stance,
-            "touchdown_time": t,
-            "step_length_m": float(land[0] - base[0]),
-            "landing_xy": [float(land[0]), float(land[1])],
-            "stance_xy": [float(base[0]), float(base[1])],
-            "swing_start_time": plan.phase_start,
-            "landing_yaw": _yaw(soles[swing]),
-            "planned": list(footsteps.steps[plan.steps_completed - 1].pose),
-        }
         if put_down:
-            landed = {"touchdown_time": t, "landing_xy": step["landing_xy"]}
+            landed = {"touchdown_time": t, "landing_xy": [float(land[0]), float(land[1])]}
             plan.recoveries = (*plan.recoveries[:-1], {**plan.recoveries[-1], **landed})
         else:
+            step = {
+                "index": plan.steps_completed,
+                "swing": swing,
+                "stance": stance,
+                "touchdown_time": t,
+                "step_length_m": float(land[0] - base[0]),
+                "landing_xy": [float(land[0]), float(land[1])],
+                "stance_xy": [float(base[0]), float(base[1])],
+                "swing_start_time": plan.phase_start,
+                "landing_yaw": _yaw(soles[swing]),
+                "planned": list(footsteps.steps[plan.steps_completed - 1].pose),
+            }
             plan.steps_log = (*plan.steps_log, step)
         plan.phase, plan.phase_start = GaitPhase.REANCHOR, t
         plan.agent, plan.pending, plan.swing_force = None, None, 0.0

@@ -102,7 +102,7 @@ class Plan:
     commanded_com: np.ndarray = field(default_factory=lambda: np.zeros(3))  # p_WCm of q_cmd [m]
     goal_xy: np.ndarray = field(default_factory=lambda: np.zeros(2))  # the goal point [m]
     phase_log: tuple = ()  # dicts: every phase change (time, phase, goal, sole poses)
-    steps_log: tuple = ()  # dicts: every confirmed touch-down
+    steps_log: tuple = ()  # dicts: every confirmed step (not a recovery's put-down)
     episodes: tuple = ()  # EpisodeLog of every finished episode, in order
     recoveries: tuple = ()  # dicts: every swing given up and its foot put down
     put_down: bool = False  # the swing foot is being put down (recovery), not stepping
