@@ -273,9 +273,6 @@ def compare_solvers(records: list) -> dict:
     return out
 
 
-# ----------------------------------------------------------------------- walk
-#: Simulated time of the walk ratio [s]: a 2-step walk of the default scenario (seed 0)
-#: takes about 13.5 s to walk both steps and stand.
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object")

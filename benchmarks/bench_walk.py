@@ -24,6 +24,8 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from atlas_drake.sim.scenario import Scenario  # noqa: E402
 from atlas_drake.sim.station import make_simulator  # noqa: E402
 
+#: Simulated time of the walk ratio [s]: a 2-step walk of the default scenario (seed 0)
+#: takes about 13.5 s to walk both steps and stand.
 WALK_SIM_TIME = 14.0
 
 
