@@ -42,7 +42,9 @@ def walk_ratio(mode: str) -> dict:
         scenario.sensors.mode = "perfect"
     if mode.startswith("whole_body_qp@"):
         scenario.controller.mode = "whole_body_qp"
-        scenario.controller.whole_body_qp.solve_period = 1e-3 * float(mode.split("@")[1])
+        cycle = 1e-3 * float(mode.split("@")[1])  # the controller's and sensing's cycle
+        scenario.controller.whole_body_qp.solve_period = cycle
+        scenario.sensors.period = cycle
     else:
         scenario.controller.mode = mode
     station = _walk_station(scenario)
@@ -87,7 +89,7 @@ def main() -> int:
         "--modes",
         nargs="+",
         default=["whole_body_qp", "whole_body_qp:perfect", "computed_torque:perfect"],
-        help="controller modes (whole_body_qp@N: solve every N ms; :perfect: exact state)",
+        help="controller modes (whole_body_qp@N: solve and sense each N ms; :perfect: exact state)",
     )
     args = parser.parse_args()
     results = [walk_ratio(mode) for mode in args.modes]

@@ -3,27 +3,53 @@ station; model error in the simulated plant only."""
 
 import numpy as np
 import pytest
-from pydrake.common.value import AbstractValue
-from pydrake.multibody.plant import ContactResults
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialForce
 
+from atlas_drake.robot.contact import SIDES
 from atlas_drake.sensing.config import SensorsConfig
 from atlas_drake.sensing.estimator import StateEstimator
-from atlas_drake.sensing.sensors import NOISE_SIZE, Instruments
+from atlas_drake.sensing.sensors import (
+    GRAVITY_W,
+    NOISE_SIZE,
+    AnkleForceTorque,
+    Instruments,
+    SensingCycle,
+)
 from atlas_drake.sim.scenario import Scenario, load_scenario
 from atlas_drake.sim.station import build_station, make_simulator
 
-DT = 1e-3
+DT = 1e-3  # the plant step [s]
+PERIOD = SensorsConfig().period  # the sensing cycle [s]
 
 
 def _x0(atlas):
     return np.concatenate([atlas.q_nominal, np.zeros(atlas.plant.num_velocities())])
 
 
+def _hanging_feet(atlas):
+    """(reaction forces, body poses): every body at the world origin, each foot held
+    still in the air by its ankle (the ankle's wrench balances the foot's weight)."""
+    plant = atlas.plant
+    reactions = [SpatialForce(np.zeros(6)) for _ in range(plant.num_joints())]
+    for side in SIDES:
+        foot = atlas.model.foot(plant, side)
+        ankle = AnkleForceTorque(plant, atlas.model, side)
+        weight = foot.default_mass() * GRAVITY_W
+        reactions[ankle.joint_index] = SpatialForce(-np.cross(foot.default_com(), weight), -weight)
+    return reactions, [RigidTransform() for _ in range(plant.num_bodies())]
+
+
 def _instruments(atlas, config, noise):
     dut = Instruments(atlas.plant, atlas.model, config, DT)
     ctx = dut.CreateDefaultContext()
     dut.GetInputPort("true_state").FixValue(ctx, _x0(atlas))
-    dut.GetInputPort("contact_results").FixValue(ctx, AbstractValue.Make(ContactResults()))
+    reactions, poses = _hanging_feet(atlas)
+    for name, value in (("reaction_forces", reactions), ("body_poses", poses)):
+        port = dut.GetInputPort(name)
+        allocated = port.Allocate()
+        allocated.set_value(value)
+        port.FixValue(ctx, allocated)
     dut.GetInputPort("gyro").FixValue(ctx, [0.1, -0.2, 0.3])
     dut.GetInputPort("accelerometer").FixValue(ctx, [0.0, 0.0, 9.81])
     dut.GetInputPort("noise").FixValue(ctx, noise)
@@ -39,7 +65,10 @@ def test_instruments_without_noise_read_the_truth(atlas):
     np.testing.assert_allclose(
         dut.GetOutputPort("imu_angular_velocity").Eval(ctx), [0.1, -0.2, 0.3]
     )
-    np.testing.assert_allclose(dut.GetOutputPort("foot_wrenches").Eval(ctx), np.zeros(12))
+    # Feet in the air: the ankle sensors, weight compensated, read no ground wrench.
+    np.testing.assert_allclose(
+        dut.GetOutputPort("foot_wrenches").Eval(ctx), np.zeros(12), atol=1e-12
+    )
 
 
 def test_instruments_add_each_noise_with_its_level_and_quantise(atlas):
@@ -63,15 +92,16 @@ def test_instruments_add_each_noise_with_its_level_and_quantise(atlas):
 def test_the_attitude_drift_is_a_random_walk_in_the_context(atlas):
     config = SensorsConfig(noise_scale=1.0)
     dut, ctx = _instruments(atlas, config, np.ones(NOISE_SIZE))
-    for _ in range(4):
+    for k in range(12):  # 12 plant steps: 4 cycles
+        ctx.SetTime(k * DT)
         ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
-    step = config.attitude_drift * np.sqrt(DT)
+    step = config.attitude_drift * np.sqrt(PERIOD)  # one random-walk step per cycle
     np.testing.assert_allclose(ctx.get_discrete_state().get_vector().get_value(), 4 * step)
 
 
 def _estimator(atlas, standing=(True, True), accel=(0.0, 0.0, 9.81)):
     config = SensorsConfig()
-    dut = StateEstimator(atlas.plant, atlas.model, config, DT, _x0(atlas))
+    dut = StateEstimator(atlas.plant, atlas.model, config, _x0(atlas), DT)
     ctx = dut.CreateDefaultContext()
     qi = atlas.model.q_index
     dut.GetInputPort("joint_positions").FixValue(ctx, atlas.q_nominal[qi])
@@ -86,7 +116,10 @@ def _estimator(atlas, standing=(True, True), accel=(0.0, 0.0, 9.81)):
 
 
 def _steps(dut, ctx, n):
-    for _ in range(n):
+    """n sensing cycles: the estimator's update at each of their plant steps."""
+    steps = round(PERIOD / DT)
+    for k in range(n * steps):
+        ctx.SetTime(k * DT)
         ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).Clone())
     return dut.GetOutputPort("estimated_state").Eval(ctx)
 
@@ -101,7 +134,7 @@ def test_without_contact_the_imu_carries_the_velocity(atlas):
     dut, ctx = _estimator(atlas, standing=(False, False), accel=(1.0, 0.0, 9.81))
     x = _steps(dut, ctx, 10)
     nq = atlas.plant.num_positions()
-    np.testing.assert_allclose(x[nq + 3 : nq + 6], [10 * DT * 1.0, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(x[nq + 3 : nq + 6], [10 * PERIOD * 1.0, 0.0, 0.0], atol=1e-12)
     assert x[4] > atlas.q_nominal[4]  # and the position moves with it
 
 
@@ -144,3 +177,61 @@ def test_model_error_changes_the_simulated_robot_only():
     assert Scenario().model_error.nominal
     plain = build_station(Scenario())
     assert plain.control_plant is plain.plant
+
+
+def test_the_estimate_is_updated_one_plant_step_before_each_controller_cycle(atlas):
+    assert [SensingCycle(0.003, DT).reads_at(k * DT) for k in range(7)] == [
+        False, False, True, False, False, True, False
+    ]  # fmt: skip
+    assert all(SensingCycle(DT, DT).reads_at(k * DT) for k in range(5))  # a 1 kHz cycle
+    # The estimator acts at the reading steps only, on the plant steps' own times.
+    dut, ctx = _estimator(atlas, standing=(False, False), accel=(1.0, 0.0, 9.81))
+    nq = atlas.plant.num_positions()
+    speeds = []
+    for k in range(6):
+        ctx.SetTime(k * DT + 1e-13 * (k % 2))  # a plant step's time, to round-off
+        ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).Clone())
+        speeds.append(dut.GetOutputPort("estimated_state").Eval(ctx)[nq + 3])
+    np.testing.assert_allclose(speeds, [0, 0, PERIOD, PERIOD, PERIOD, 2 * PERIOD], atol=1e-12)
+    with pytest.raises(Exception, match="sensors.period .* whole multiple"):
+        load_scenario(data="sensors: {period: 0.0025}").validate()
+    with pytest.raises(Exception, match="solve_period .* whole multiple of sensors.period"):
+        load_scenario(data="sensors: {period: 0.002}").validate()
+
+
+def _contact_wrenches_S(station, context) -> dict:
+    """side -> the ground's wrench on the foot about So, in S, summed from the plant's
+    point contacts (the truth the ankle sensors are checked against)."""
+    plant, model = station.plant, station.model
+    feet = {model.foot(plant, s).index(): s for s in SIDES}
+    out = {s: np.zeros(6) for s in SIDES}
+    X_WS = {s: model.sole_frame(plant, s).CalcPoseInWorld(context) for s in SIDES}
+    results = plant.get_contact_results_output_port().Eval(context)
+    for i in range(results.num_point_pair_contacts()):
+        info = results.point_pair_contact_info(i)
+        a, b = info.bodyA_index(), info.bodyB_index()
+        side, sign = (feet[a], -1.0) if a in feet else (feet.get(b), 1.0)
+        if side is None:
+            continue
+        f_W = sign * info.contact_force()
+        r_W = info.contact_point() - X_WS[side].translation()
+        R_SW = X_WS[side].rotation().matrix().T
+        out[side] += np.concatenate([R_SW @ np.cross(r_W, f_W), R_SW @ f_W])
+    return out
+
+
+def test_the_ankle_sensors_read_the_ground_wrench_of_a_standing_robot():
+    scenario = load_scenario(data="sensors: {mode: noisy, noise_scale: 0}")
+    station = build_station(scenario)
+    simulator = make_simulator(station)
+    instruments = station.diagram.GetSubsystemByName("instruments")
+    for t in (0.2, 0.6):
+        simulator.AdvanceTo(t)
+        root = simulator.get_context()
+        read = instruments.GetOutputPort("foot_wrenches").Eval(
+            instruments.GetMyContextFromRoot(root)
+        )
+        truth = _contact_wrenches_S(station, station.plant.GetMyContextFromRoot(root))
+        for i, side in enumerate(SIDES):
+            assert truth[side][5] > 300.0  # standing on it
+            np.testing.assert_allclose(read[6 * i : 6 * i + 6], truth[side], atol=0.1)

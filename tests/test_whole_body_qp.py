@@ -39,6 +39,12 @@ def _fix(dut, ctx, x, desired, support):
     dut.GetInputPort("support_mode").FixValue(ctx, [float(support)])
 
 
+def _step(dut, ctx):
+    """The controller's per-plant-step update (what the Simulator does after a tick): a
+    tick that solved becomes the solve record that later ticks of its cycle hold."""
+    ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
+
+
 def _at_rest(atlas, q=None):
     q = atlas.q_nominal if q is None else q
     return np.concatenate([q, np.zeros(atlas.plant.num_velocities())])
@@ -145,17 +151,19 @@ def test_infeasible_torque_limits_fail_the_solve_hold_the_last_torques_and_count
     u = dut.GetOutputPort("actuation").Eval(ctx)
     d = _diag(dut.GetOutputPort("diagnostics").Eval(ctx))
     assert d["qp_status"] < 0 and d["solver"] == SOLVER_QP_FAILED
-    assert d["qp_solve_failures"] == 1 and dut.solve_failures == 1
+    assert d["qp_solve_failures"] == 1
     np.testing.assert_array_equal(u, np.zeros(30))  # no earlier torques: zeros held
     # The diagnostics judge the torques actually sent (zeros), not a QP solution.
     _, (F_l, F_r) = _forward_dynamics(atlas, _at_rest(atlas), u, ("left", "right"))
     np.testing.assert_allclose([d["left_f_z"], d["right_f_z"]], [F_l[5], F_r[5]], rtol=1e-9)
     assert d["residual"] != d["residual"]  # NaN: no QP solution this tick
+    _step(dut, ctx)
+    assert dut.solve_failures(ctx) == 1
     # A second tick fails too and is counted.
     x = _at_rest(atlas)
     x[-1] = 1e-3
     dut.GetInputPort("estimated_state").FixValue(ctx, x)
-    ctx.SetTime(0.001)
+    ctx.SetTime(scenario.controller.whole_body_qp.solve_period)  # the next cycle
     assert _diag(dut.GetOutputPort("diagnostics").Eval(ctx))["qp_solve_failures"] == 2
 
 
@@ -189,12 +197,18 @@ def test_solve_period_holds_the_last_solution_between_solves(atlas):
     diagnostics = dut.GetOutputPort("diagnostics")
     first = _diag(diagnostics.Eval(ctx))
     assert first["qp_held"] == 0.0
+    _step(dut, ctx)
     x2 = x.copy()
     x2[-1] = 0.1  # a new state 1 ms later: held
     dut.GetInputPort("estimated_state").FixValue(ctx, x2)
     ctx.SetTime(0.001)
-    assert _diag(diagnostics.Eval(ctx))["qp_held"] == 1.0
+    held = _diag(diagnostics.Eval(ctx))
+    assert held["qp_held"] == 1.0
+    assert (
+        held["qp_iterations"] == first["qp_iterations"] and held["com_error"] == first["com_error"]
+    )
     u_held = dut.GetOutputPort("actuation").Eval(ctx).copy()
+    _step(dut, ctx)
     ctx.SetTime(0.002)  # a period later: solved again, for the new state
     dut.GetInputPort("estimated_state").FixValue(ctx, x2)
     assert _diag(diagnostics.Eval(ctx))["qp_held"] == 0.0
@@ -284,3 +298,26 @@ def test_stance_wrench_feasibility():
     assert not stance_wrench_feasible(on_toe * [1, 1.001, 1, 1, 1, 1], mu)  # beyond it
     assert stance_wrench_feasible(np.array([0, -hx * 0.005, 0, 0.0035, 0, 0.005]), mu)
     assert not stance_wrench_feasible(np.array([0, 0, 0, 71.0, 0, 100.0]), mu)  # mu
+
+
+def test_solves_fall_on_the_cycle_grid_and_when_the_support_changes(atlas):
+    dut, ctx = _make(atlas)  # the default: a 3 ms cycle
+    assert Scenario().controller.whole_body_qp.solve_period == pytest.approx(0.003)
+    _fix(dut, ctx, _at_rest(atlas), _hold(atlas), SupportMode.DOUBLE)
+    diagnostics = dut.GetOutputPort("diagnostics")
+    held = []
+    for t, mode in [
+        (0.000, SupportMode.DOUBLE),  # solves
+        (0.001, SupportMode.DOUBLE),
+        (0.002, SupportMode.DOUBLE),
+        (0.003, SupportMode.DOUBLE),  # the next cycle: solves
+        (0.004, SupportMode.LEFT),  # the support changed: solves at once
+        (0.005, SupportMode.LEFT),
+        (0.006, SupportMode.LEFT),  # on the grid again, not 3 ms after the change
+    ]:
+        ctx.SetTime(t)
+        dut.GetInputPort("support_mode").FixValue(ctx, [float(mode)])
+        held.append(_diag(diagnostics.Eval(ctx))["qp_held"])
+        _step(dut, ctx)
+    assert held == [0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0]
+    assert len(dut.tick_times_us) == 4  # the solves only

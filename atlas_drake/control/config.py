@@ -69,7 +69,7 @@ class WholeBodyQpConfig:
     acceleration_weight: float = 1e-5  # regularisation of all of v' [1/(rad/s^2)^2]
     share_floor: float = 0.02  # floor added to a foot's load share in the force weight [-]
     friction_pyramid_mu: float = 0.7  # friction coefficient of the sole-corner pyramids [-]
-    solve_period: float = 0.001  # one QP per period, the torques held between [s]
+    solve_period: float = 0.003  # one QP per cycle (333 Hz), the torques held between [s]
     solver_iteration_limit: int = 1000  # DAQP active-set iterations before a solve fails [-]
     solver_primal_tolerance: float = 1e-6  # DAQP primal feasibility tolerance [N, m/s^2]
 

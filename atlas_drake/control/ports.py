@@ -1,8 +1,9 @@
 """The ports every joint controller declares (so the controllers are interchangeable).
 
 Inputs ``estimated_state`` (nq + nv), ``desired_state`` (2 n), ``desired_acceleration``
-(n), ``support_mode`` (1); one cache entry holding the tick's solution, computed from all
-inputs; outputs ``actuation`` (n) and ``diagnostics`` (``num_diagnostics``), both from it.
+(n), ``support_mode`` (1); one cache entry holding the tick's solution, computed from the
+time, all inputs and the system's state (if any); outputs ``actuation`` (n) and ``diagnostics``
+(``num_diagnostics``), both from it.
 """
 
 from pydrake.common.value import AbstractValue
@@ -25,7 +26,11 @@ def declare_controller_ports(
         value_producer=ValueProducer(
             allocate=lambda: AbstractValue.Make(solution()), calc=system._calc_solution
         ),
-        prerequisites_of_calc={system.all_input_ports_ticket()},
+        prerequisites_of_calc={
+            system.time_ticket(),
+            system.all_input_ports_ticket(),
+            system.all_state_ticket(),
+        },
     )
     ticket = {system._solution.ticket()}
     system.DeclareVectorOutputPort(

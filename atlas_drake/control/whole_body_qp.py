@@ -54,14 +54,17 @@ Solver: DAQP (a dual active-set solver for dense QPs), one persistent ``daqp.Mod
 per support mode, updated in place each solve and warm-started from the previous solve's
 active set (``benchmarks/bench_qp.py`` compares it with OSQP, quadprog and Drake's
 OsqpSolver on the same QPs, reduced and full). A failed solve holds the previous
-torques and is counted. ``WholeBodyQpConfig.solve_period`` > the plant step solves at a
-lower rate and holds the torques in between.
+torques and is counted. ``WholeBodyQpConfig.solve_period`` (default 3 ms, a multiple of
+the plant step) solves once per cycle, at whole multiples of the period and again when
+the support mode changes, and holds the torques in between; the sensing cycle
+(``sensors.period``) updates the estimate one plant step before each solve.
 
 Frames (Drake's monogram notation): W world, P pelvis, T utorso, S a sole frame (origin
 So at the centre of the sole's contact rectangle), Cm the CoM. Spatial vectors are
 ``[rotational; translational]``.
 """
 
+import copy
 import ctypes
 import math
 from collections import deque
@@ -72,7 +75,7 @@ import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import EventStatus, LeafSystem
 from scipy.linalg.lapack import dgesv, dposv, dpotrf, dtrtrs
 
 from atlas_drake.control.computed_torque import TICK_HISTORY
@@ -133,6 +136,13 @@ QP_DIAGNOSTICS = (
 DIAGNOSTIC_NAMES = tuple(_BASE_NAMES) + QP_DIAGNOSTICS
 _NF = len(FOOT_DIAGNOSTICS)
 _I = {name: i for i, name in enumerate(DIAGNOSTIC_NAMES)}
+
+#: The task errors of a solve (``QpSolution.task``), kept in the solve record.
+TASK_NAMES = QP_DIAGNOSTICS[4:-1]
+#: The solve record (discrete state): what a held tick repeats, and what a solve needs
+#: of the last one. Scalars, then the torques u (n) [N m], then the TASK_NAMES values.
+_RECORD_SCALARS = ("cycle", "mode", "failures", "status", "iterations", "solver", "solve_us")
+_R = {name: i for i, name in enumerate(_RECORD_SCALARS)}
 
 
 def _openblas_local_thread_setters() -> list:
@@ -244,8 +254,12 @@ class QpSolution:
         self.h = None  # C v - tau_g + D v (nv)
         self.Jc = ()  # J_V_WS_S (6, nv) of each stance sole
         self.bias = ()  # J'_S v (6) of each stance sole
-        self.task = {}  # task errors (QP_DIAGNOSTICS names -> value)
+        self.task = {}  # task errors (TASK_NAMES -> value)
         self.held = False  # True when this tick held the last solve (solve_period)
+        self.cycle = -1  # the solve_period cycle of this tick
+        self.mode = int(SupportMode.DOUBLE)  # the support mode solved for
+        # A held tick leaves M, h, Jc and bias None: its diagnostics take them at the
+        # tick's own state (the wrench the held torques imply now).
 
 
 class WholeBodyQpController(LeafSystem):
@@ -269,9 +283,11 @@ class WholeBodyQpController(LeafSystem):
       ``QP_DIAGNOSTICS``: DAQP status, iterations, failure count, solve time and the task
       errors.
 
-    ``tick_times_us``: wall time of each tick [us]. The DAQP workspaces, the last good
-    torques and the failure count live in this object (like a warm start), not in the
-    Context: build a new controller for each independent simulation.
+    ``tick_times_us``: wall time of each tick that solved [us] (a held tick costs
+    about 30 us and is not recorded). What a held tick repeats (the torques, the solve's
+    figures) and the failure count are the Context's discrete state (the solve record).
+    Only the DAQP workspaces (a warm start: the previous solve's active set) and the
+    timing records live in this object.
     """
 
     #: Names of the ``diagnostics`` entries (callers label the trace with them).
@@ -342,11 +358,18 @@ class WholeBodyQpController(LeafSystem):
         self._diag_v = np.full(nv, cfg.acceleration_weight)
         self._diag_v[6 + self._vj] += self._w_q
         self._diag_v[:3] += cfg.pelvis_weight
-        self._last_u = np.zeros(n)
-        self._failures = 0
-        # (time, support mode, QpSolution) of the last solve; held for solve_period.
-        self._last_solve = None
-        self._solve_period = cfg.solve_period - 1e-9
+        # The solve record (discrete state, _RECORD_SCALARS, u, TASK_NAMES), updated each
+        # plant step from the tick's solution: a solve is held for the rest of its
+        # solve_period cycle (cycle k: k * solve_period <= t < (k + 1) * solve_period)
+        # while the support mode stays. Cycle -1: nothing solved yet.
+        self._solve_period = cfg.solve_period
+        record = np.zeros(len(_RECORD_SCALARS) + n + len(TASK_NAMES))
+        record[_R["cycle"]] = -1.0
+        self._u_slice = slice(len(_RECORD_SCALARS), len(_RECORD_SCALARS) + n)
+        self._task_slice = slice(self._u_slice.stop, len(record))
+        self._record = self.DeclareDiscreteState(record)
+        step = plant.time_step() if plant.time_step() > 0.0 else cfg.solve_period
+        self.DeclarePeriodicDiscreteUpdateEvent(step, 0.0, self._update_record)
         self._tolerance = config.feasibility_tolerance
         # FK of q_d: the positions with the pelvis at the world origin (P = W).
         plant.SetPositions(self._context_d, q_nominal)
@@ -357,34 +380,60 @@ class WholeBodyQpController(LeafSystem):
             self, nq, nv, n, lambda: QpSolution(n), "whole-body QP solution", len(DIAGNOSTIC_NAMES)
         )
 
-    @property
-    def solve_failures(self) -> int:
-        """Failed QP solves since construction (each held the previous torques)."""
-        return self._failures
+    def solve_failures(self, context) -> int:
+        """Failed QP solves since the start of the simulation of ``context`` (a context of
+        this system; each failure held the previous torques)."""
+        return int(context.get_discrete_state(self._record).get_value()[_R["failures"]])
 
     # ------------------------------------------------------------------ solve
     def _calc_solution(self, context, value) -> None:
         start = perf_counter()
         sol = value.get_mutable_value()
-        t = context.get_time()
+        cycle = int(np.floor(context.get_time() / self._solve_period + 1e-6))
         mode = int(self._mode_port.Eval(context)[0])
-        last = self._last_solve
-        if last is not None and last[1] == mode and 0.0 <= t - last[0] < self._solve_period:
-            # Between solves (solve_period > the plant step): hold the last solution.
-            held = last[2]
-            sol.__dict__.update(held.__dict__)
-            sol.held = True
-        else:
-            for set_threads in self._blas_thread_setters:
-                set_threads(1)  # this thread only (see _openblas_local_thread_setters)
-            self._solve(context, sol)
-            sol.held = False
-            snapshot = QpSolution(self._n)
-            snapshot.__dict__.update(sol.__dict__)
-            self._last_solve = (t, mode, snapshot)
+        if mode not in self._qps:
+            mode = int(SupportMode.DOUBLE)
+        record = context.get_discrete_state(self._record).get_value()
+        sol.cycle, sol.mode = cycle, mode
+        if record[_R["cycle"]] == cycle and record[_R["mode"]] == mode:
+            # Within the cycle of the last solve (solve_period > the plant step), and the
+            # support mode unchanged: hold the last solution.
+            self._held(record, mode, sol)
+            return
+        for set_threads in self._blas_thread_setters:
+            set_threads(1)  # this thread only (see _openblas_local_thread_setters)
+        self._solve(context, sol, record)
+        sol.held = False
         self.tick_times_us.append(1e6 * (perf_counter() - start))
 
-    def _solve(self, context, sol: QpSolution) -> None:
+    def _held(self, record: np.ndarray, mode: int, sol: QpSolution) -> None:
+        """The solution of a held tick: the record's torques and figures."""
+        sol.u = record[self._u_slice].copy()
+        sol.task = dict(zip(TASK_NAMES, record[self._task_slice], strict=True))
+        sol.status, sol.iterations = int(record[_R["status"]]), int(record[_R["iterations"]])
+        sol.failures, sol.solver = int(record[_R["failures"]]), record[_R["solver"]]
+        sol.solve_us = record[_R["solve_us"]]
+        sol.stance = STANCE_SIDES[SupportMode(mode)]
+        sol.beta, sol.M, sol.h, sol.Jc, sol.bias = np.zeros(0), None, None, (), ()
+        sol.held = True
+
+    def _update_record(self, context, discrete_state):
+        """Each plant step: a tick that solved becomes the record (held ticks keep it)."""
+        sol = self._solution.Eval(context)
+        if not sol.held:
+            record = discrete_state.get_mutable_vector(self._record)
+            values = np.zeros(record.size())
+            values[_R["cycle"]] = sol.cycle
+            values[_R["mode"]] = sol.mode
+            values[_R["failures"]] = sol.failures
+            values[_R["status"]], values[_R["iterations"]] = sol.status, sol.iterations
+            values[_R["solver"]], values[_R["solve_us"]] = sol.solver, sol.solve_us
+            values[self._u_slice] = sol.u
+            values[self._task_slice] = [sol.task[name] for name in TASK_NAMES]
+            record.SetFromVector(values)
+        return EventStatus.Succeeded()
+
+    def _solve(self, context, sol: QpSolution, record: np.ndarray) -> None:
         plant, ctx, cfg, world = self._plant, self._context, self._cfg, self._world
         n = self._n
         x = self._state_port.Eval(context)
@@ -540,19 +589,18 @@ class WholeBodyQpController(LeafSystem):
             vdot = v0 + V @ beta
             u = (tau0 + qp.A @ beta)[self._vj]
             np.minimum(np.maximum(u, -self._limits), self._limits, out=u)
-            self._last_u = u
             sol.solver = SOLVER_QP
             sol.beta = beta.copy()
             base = M[:6] @ vdot + h[:6] - G_b @ beta
             com_task = _norm(F_W @ beta / self._mass + self._gravity - a_com)
         else:
-            self._failures += 1
+            u = record[self._u_slice].copy()  # the last torques sent
             sol.solver = SOLVER_QP_FAILED
             sol.beta = np.zeros(nb)
             base = np.full(6, np.nan)
             com_task = float("nan")
-        sol.failures = self._failures
-        sol.u = self._last_u.copy()
+        sol.failures = int(record[_R["failures"]]) + (status < 1)
+        sol.u = u
         stamps.append(perf_counter())
         self.stage_times_us.append(np.diff(stamps) * 1e6)
         sol.task = {
@@ -635,6 +683,20 @@ class WholeBodyQpController(LeafSystem):
 
     def _calc_diagnostics(self, context, output) -> None:
         sol = self._solution.Eval(context)
+        if sol.held and sol.stance:  # the held torques judged at this tick's state
+            plant, ctx, world, soles = self._plant, self._context, self._world, self._soles
+            x = self._state_port.Eval(context)
+            plant.SetPositionsAndVelocities(ctx, x)
+            M = plant.CalcMassMatrix(ctx)
+            h = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
+            h += self._damping * x[self._nq :]
+            jac, bias = plant.CalcJacobianSpatialVelocity, plant.CalcBiasSpatialAcceleration
+            Jc = tuple(jac(ctx, _kV, soles[s], _ZERO3, world, soles[s]) for s in sol.stance)
+            bc = tuple(
+                bias(ctx, _kV, soles[s], _ZERO3, world, soles[s]).get_coeffs() for s in sol.stance
+            )
+            sol = copy.copy(sol)  # the cached solution stays as the tick computed it
+            sol.M, sol.h, sol.Jc, sol.bias = M, h, Jc, bc
         output.SetFromVector(self.diagnostics_vector(sol))
 
     def implied_wrenches(self, sol: QpSolution) -> dict:

@@ -1,6 +1,6 @@
 """StateEstimator: the plant state as the robot knows it, from its instruments.
 
-Each plant step (``time_step``):
+Each sensing cycle (``config.period``, at its reading step: ``sensors.SensingCycle``):
 
 1. Orientation R_WP from the IMU's attitude output; angular velocity w_WP = R_WP w_P
    from the gyroscope.
@@ -30,7 +30,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from atlas_drake.robot.contact import SIDES
 from atlas_drake.robot.model import AtlasModel
 from atlas_drake.sensing.config import SensorsConfig
-from atlas_drake.sensing.sensors import GRAVITY_W
+from atlas_drake.sensing.sensors import GRAVITY_W, SensingCycle
 
 # Discrete state layout.
 _P, _V, _ANCHOR_L, _ANCHOR_R, _CONTACT, _VJ = (
@@ -66,11 +66,11 @@ class StateEstimator(LeafSystem):
         plant: MultibodyPlant,
         model: AtlasModel,
         config: SensorsConfig,
-        time_step: float,
         x0: np.ndarray,
+        time_step: float,
     ):
         super().__init__()
-        self._plant, self._model, self._dt = plant, model, float(time_step)
+        self._plant, self._model, self._dt = plant, model, float(config.period)
         self._context = plant.CreateDefaultContext()  # scratch: set each update
         self._nq, self._nv = plant.num_positions(), plant.num_velocities()
         self._qi, self._vi = model.q_index, model.v_index
@@ -95,7 +95,8 @@ class StateEstimator(LeafSystem):
         self._state = self.DeclareDiscreteState(self._initial_state(self._x0))
         # The output starts at x0 (other systems' initialization events read it).
         self._estimate = self.DeclareDiscreteState(self._x0.copy())
-        self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
+        self._cycle = SensingCycle(config.period, time_step)
+        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclareStateOutputPort("estimated_state", self._estimate)
 
@@ -120,6 +121,8 @@ class StateEstimator(LeafSystem):
         return EventStatus.Succeeded()
 
     def _update(self, context, discrete_state):
+        if not self._cycle.reads_at(context.get_time()):
+            return EventStatus.DidNothing()
         s = context.get_discrete_state(self._state).get_value().copy()
         x = self._odometry(context, s, first=False)
         discrete_state.get_mutable_vector(self._state).SetFromVector(s)

@@ -6,8 +6,8 @@
   frame P), fed by the plant's body poses, velocities and accelerations;
 - a ``RandomSource`` of standard normal samples, one vector per plant step: the noise,
   whose generator state lives in the Context (``diagram.SetRandomContext`` seeds it);
-- ``Instruments``, which turns the true state, the contact results, the IMU's ideal
-  measurements and the noise into what a robot reads.
+- ``Instruments``, which turns the true state, the ankle joints' reaction forces, the
+  IMU's ideal measurements and the noise into what a robot reads.
 
 Frames: W world, P pelvis (the IMU frame), S a sole frame (origin So at the centre of
 the sole's contact rectangle). Quaternions are (w, x, y, z).
@@ -16,7 +16,7 @@ the sole's contact rectangle). Quaternions are (w, x, y, z).
 import numpy as np
 from pydrake.common import RandomDistribution
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.systems.framework import (
     BasicVector,
@@ -51,55 +51,82 @@ NOISE_SIZE = _start
 GRAVITY_W = np.array([0.0, 0.0, -9.81])  # [m/s^2]
 
 
-def rotation_from_vector(theta: np.ndarray) -> RotationMatrix:
-    """R = exp([theta]x): the rotation by |theta| [rad] about theta's direction."""
+def quaternion_from_vector(theta: np.ndarray) -> np.ndarray:
+    """The unit quaternion (w, x, y, z) of the rotation by |theta| [rad] about theta."""
     angle = float(np.linalg.norm(theta))
     if angle < 1e-12:
-        return RotationMatrix()
-    from pydrake.common.eigen_geometry import AngleAxis
-
-    return RotationMatrix(AngleAxis(angle, theta / angle))
+        return np.array([1.0, 0.5 * theta[0], 0.5 * theta[1], 0.5 * theta[2]])
+    return np.concatenate([[np.cos(0.5 * angle)], np.sin(0.5 * angle) / angle * theta])
 
 
-def sole_wrenches_S(plant, contact_results, feet: dict, X_WS: dict) -> dict:
-    """side -> the ground's wrench on that foot about So, in S: [torque (3) N m;
-    force (3) N].
+def quaternion_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a * b of quaternions (w, x, y, z): the rotation b, then a (R_a R_b)."""
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array(
+        [
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ]
+    )
 
-    Sums the point contacts between each foot (``feet``: side -> body index) and the world
-    (``contact_force()`` acts on body B: the reaction on A is its negative).
+
+def skew(p: np.ndarray) -> np.ndarray:
+    """[p]x: the matrix with [p]x f = p x f."""
+    return np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])
+
+
+class AnkleForceTorque:
+    """A 6-axis force-torque sensor in the ankle: between the shank's last link and the
+    foot F (Atlas's ankle load cells), read as the ground's wrench on the sole.
+
+    The sensor measures the wrench across the ankle joint (the plant's reaction force
+    at the joint's child frame Jc, in Jc). With the foot in equilibrium, the ground's
+    wrench is minus that, minus the foot's weight (compensated, as a robot does with its
+    known foot mass and the foot's orientation); the foot's own inertia is not, so in
+    swing the reading is off by m_F a_F (a few N, well under the contact threshold).
     """
-    world = plant.world_body().index()
-    side_of = {index: side for side, index in feet.items()}
-    points = {side: [] for side in feet}
-    forces = {side: [] for side in feet}
-    for i in range(contact_results.num_point_pair_contacts()):
-        info = contact_results.point_pair_contact_info(i)
-        a, b = info.bodyA_index(), info.bodyB_index()
-        if a in side_of and b == world:
-            side, sign = side_of[a], -1.0
-        elif b in side_of and a == world:
-            side, sign = side_of[b], 1.0
-        else:
-            continue
-        points[side].append(info.contact_point())
-        forces[side].append(sign * info.contact_force())
-    out = {}
-    for side in feet:
-        R_SW = X_WS[side].rotation().matrix().T
-        if not forces[side]:
-            out[side] = np.zeros(6)
-            continue
-        f = np.array(forces[side])
-        r = np.array(points[side]) - X_WS[side].translation()
-        tau_W = np.array(  # sum of r x f, written out (np.cross costs more at this size)
-            [
-                np.dot(r[:, 1], f[:, 2]) - np.dot(r[:, 2], f[:, 1]),
-                np.dot(r[:, 2], f[:, 0]) - np.dot(r[:, 0], f[:, 2]),
-                np.dot(r[:, 0], f[:, 1]) - np.dot(r[:, 1], f[:, 0]),
-            ]
+
+    def __init__(
+        self,
+        plant: MultibodyPlant,
+        model: AtlasModel,
+        side: str,
+        nominal_plant: MultibodyPlant | None = None,
+    ):
+        """``plant``: the simulated plant (its joint and body indices); ``nominal_plant``:
+        the robot's own model (default ``plant``), whose foot mass the sensor compensates."""
+        foot = model.foot(plant, side)
+        known = model.foot(nominal_plant or plant, side)  # the foot as the robot knows it
+        joint = next(
+            plant.get_joint(j)
+            for j in plant.GetJointIndices(model.instance)
+            if plant.get_joint(j).child_body().index() == foot.index()
         )
-        out[side] = np.concatenate([R_SW @ tau_W, R_SW @ f.sum(axis=0)])
-    return out
+        self.joint_index = int(joint.index())
+        self.foot_index = int(foot.index())
+        X_FJc = joint.frame_on_child().GetFixedPoseInBodyFrame()
+        X_FS = model.sole_frame(plant, side).GetFixedPoseInBodyFrame()
+        R_SF = X_FS.rotation().matrix().T
+        R_FJc = X_FJc.rotation().matrix()
+        p_SoJc_F = X_FJc.translation() - X_FS.translation()
+        p_SoFcm_F = known.default_com() - X_FS.translation()
+        # The ground's wrench about So in S is -(K [tau; f]_Jc + L g_F): the ankle's
+        # wrench and the foot's weight g_F (in F, at Fcm), shifted to So and turned to S.
+        self._K = np.zeros((6, 6))
+        self._K[:3, :3] = self._K[3:, 3:] = R_SF @ R_FJc
+        self._K[:3, 3:] = R_SF @ skew(p_SoJc_F) @ R_FJc
+        self._L = np.vstack([R_SF @ skew(p_SoFcm_F), R_SF])
+        self._weight_W = known.default_mass() * GRAVITY_W  # [N]
+
+    def ground_wrench_S(self, F_CJc_Jc, X_WF: RigidTransform) -> np.ndarray:
+        """The ground's wrench on the foot about So, in S: [torque (3) N m; force (3) N],
+        from the ankle's reaction ``F_CJc_Jc`` (SpatialForce on the foot at Jc, in Jc)
+        and the foot's pose X_WF."""
+        g_F = X_WF.rotation().matrix().T @ self._weight_W
+        return -(self._K @ F_CJc_Jc.get_coeffs() + self._L @ g_F)
 
 
 class Instruments(LeafSystem):
@@ -107,7 +134,8 @@ class Instruments(LeafSystem):
 
     Input ports:
     - ``true_state`` (nq + nv): the plant state [m, rad, m/s, rad/s].
-    - ``contact_results`` (ContactResults): for the foot force-torque sensors.
+    - ``reaction_forces`` (list of SpatialForce, the plant's): the ankle sensors' wrench.
+    - ``body_poses`` (list of RigidTransform, the plant's): the feet's orientation.
     - ``gyro`` (3): the Gyroscope's angular velocity of P in W, in P [rad/s].
     - ``accelerometer`` (3): the Accelerometer's specific force of P, in P [m/s^2].
     - ``noise`` (NOISE_SIZE): standard normal samples (NOISE_BLOCKS).
@@ -122,15 +150,24 @@ class Instruments(LeafSystem):
       [torque; force], noisy [N m, N].
     - ``foot_normal_forces`` (2): the f_z of ``foot_wrenches`` (left, right) [N].
 
-    Discrete state (3): the attitude drift, a rotation vector [rad] (a random walk).
+    Discrete state (3): the attitude drift, a rotation vector [rad] (a random walk, one
+    step per sensing cycle ``config.period``, at its reading step: ``SensingCycle``).
+
+    The outputs are computed from the inputs when read: the estimator reads them once
+    per sensing cycle, the planner reads ``foot_normal_forces`` (touch-down) at its own
+    rate.
     """
 
     def __init__(
-        self, plant: MultibodyPlant, model: AtlasModel, config: SensorsConfig, time_step: float
+        self,
+        plant: MultibodyPlant,
+        model: AtlasModel,
+        config: SensorsConfig,
+        time_step: float,
+        nominal_plant: MultibodyPlant | None = None,
     ):
         super().__init__()
         self._plant, self._model = plant, model
-        self._context = plant.CreateDefaultContext()  # scratch: set from the input each use
         k = config.noise_scale
         self._sigma = {
             "q": k * config.encoder_noise,
@@ -140,23 +177,29 @@ class Instruments(LeafSystem):
             "attitude": k * config.attitude_noise,
             "force": k * config.force_noise,
             "torque": k * config.torque_noise,
-            "drift": k * config.attitude_drift * np.sqrt(time_step),
+            "drift": k * config.attitude_drift * np.sqrt(config.period),
         }
         self._resolution = config.encoder_resolution
         self._nq = plant.num_positions()
         self._qi, self._vi = model.q_index, model.v_index
-        self._feet = {s: model.foot(plant, s).index() for s in SIDES}
-        self._soles = {s: model.sole_frame(plant, s) for s in SIDES}
-        self._pelvis = model.pelvis(plant)
+        self._ankles = [AnkleForceTorque(plant, model, s, nominal_plant) for s in SIDES]
+        pelvis = model.pelvis(plant)
+        assert pelvis.is_floating_base_body() and pelvis.floating_positions_start() == 0, (
+            "q[:4]: R_WP"
+        )
         nx = plant.num_positions() + plant.num_velocities()
         self._state_port = self.DeclareVectorInputPort("true_state", nx)
-        self._contact_port = self.DeclareAbstractInputPort(
-            "contact_results", AbstractValue.Make(ContactResults())
+        self._reaction_port = self.DeclareAbstractInputPort(
+            "reaction_forces", plant.get_reaction_forces_output_port().Allocate()
+        )
+        self._poses_port = self.DeclareAbstractInputPort(
+            "body_poses", plant.get_body_poses_output_port().Allocate()
         )
         self._gyro_port = self.DeclareVectorInputPort("gyro", 3)
         self._accel_port = self.DeclareVectorInputPort("accelerometer", 3)
         self._noise_port = self.DeclareVectorInputPort("noise", NOISE_SIZE)
         self._drift = self.DeclareDiscreteState(3)
+        self._cycle = SensingCycle(config.period, time_step)
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update_drift)
         self._readings = self.DeclareCacheEntry(
             description="instrument readings",
@@ -186,6 +229,8 @@ class Instruments(LeafSystem):
         return calc
 
     def _update_drift(self, context, discrete_state):
+        if not self._cycle.reads_at(context.get_time()):
+            return EventStatus.DidNothing()
         noise = self._noise_port.Eval(context)[_SLICES["drift"]]
         drift = context.get_discrete_state(self._drift).get_value()
         discrete_state.get_mutable_vector(self._drift).SetFromVector(
@@ -194,10 +239,9 @@ class Instruments(LeafSystem):
         return EventStatus.Succeeded()
 
     def _calc_readings(self, context, value):
-        plant, ctx, sigma = self._plant, self._context, self._sigma
+        sigma = self._sigma
         x = self._state_port.Eval(context)
         noise = self._noise_port.Eval(context)
-        plant.SetPositionsAndVelocities(ctx, x)
         q = x[self._qi] + sigma["q"] * noise[_SLICES["q"]]
         if self._resolution > 0.0:
             q = self._resolution * np.round(q / self._resolution)
@@ -206,19 +250,21 @@ class Instruments(LeafSystem):
         accel = self._accel_port.Eval(context) + sigma["accel"] * noise[_SLICES["accel"]]
         drift = context.get_discrete_state(self._drift).get_value()
         error = drift + sigma["attitude"] * noise[_SLICES["attitude"]]
-        R_WP = plant.EvalBodyPoseInWorld(ctx, self._pelvis).rotation()
-        attitude = (rotation_from_vector(error) @ R_WP).ToQuaternion().wxyz()
-        results = self._contact_port.Eval(context)
-        X_WS = {side: self._soles[side].CalcPoseInWorld(ctx) for side in SIDES}
-        true = sole_wrenches_S(plant, results, self._feet, X_WS)
-        wrenches = []
+        q_WP = x[:4] / np.linalg.norm(x[:4])  # the floating base's quaternion: R_WP
+        attitude = quaternion_product(quaternion_from_vector(error), q_WP)
+        attitude /= np.linalg.norm(attitude)
+        reactions = self._reaction_port.Eval(context)
+        poses = self._poses_port.Eval(context)
         n = noise[_SLICES["wrench"]]
-        for i, side in enumerate(SIDES):
-            F = true[side]
-            F[:3] += sigma["torque"] * n[6 * i : 6 * i + 3]
-            F[3:] += sigma["force"] * n[6 * i + 3 : 6 * i + 6]
-            wrenches.append(F)
-        wrenches = np.concatenate(wrenches)
+        wrenches = np.concatenate(
+            [
+                ankle.ground_wrench_S(reactions[ankle.joint_index], poses[ankle.foot_index])
+                for ankle in self._ankles
+            ]
+        )
+        for i in range(len(SIDES)):
+            wrenches[6 * i : 6 * i + 3] += sigma["torque"] * n[6 * i : 6 * i + 3]
+            wrenches[6 * i + 3 : 6 * i + 6] += sigma["force"] * n[6 * i + 3 : 6 * i + 6]
         value.set_value(
             {
                 "joint_positions": q,
@@ -255,15 +301,40 @@ class TrueFootForces(LeafSystem):
         output.SetFromVector([forces[s] for s in SIDES])
 
 
+class SensingCycle:
+    """Which plant steps are reading steps: the last step of each sensing cycle.
+
+    The instruments are read and the estimate updated at t = (k + 1) P - dt (P the
+    cycle ``period``, dt the plant step), so the controller, which solves at whole
+    multiples of its period, reads an estimate one plant step old (as at a 1 kHz cycle).
+    The systems declare their updates at every plant step and act on the reading steps
+    only: a periodic event at offset P - dt would be timed ``offset + k P`` in floating
+    point, a hair off the plant's step times about a third of the time.
+    """
+
+    def __init__(self, period: float, time_step: float):
+        self.time_step = float(time_step)
+        self.steps = max(int(round(period / time_step)), 1)  # plant steps a cycle
+
+    def reads_at(self, time: float) -> bool:
+        """True when the plant step at ``time`` [s] is a reading step."""
+        return (int(round(time / self.time_step)) + 1) % self.steps == 0
+
+
 def add_sensors(
     builder: DiagramBuilder,
     plant: MultibodyPlant,
     model: AtlasModel,
     config: SensorsConfig,
     time_step: float,
+    nominal_plant: MultibodyPlant | None = None,
 ) -> Instruments:
     """Adds the IMU, the noise source and the ``Instruments`` (named ``instruments``),
-    connected to the plant; returns the Instruments."""
+    connected to the plant; returns the Instruments.
+
+    The sensing cycle is ``config.period`` (``SensingCycle``); ``nominal_plant`` (the
+    robot's own model; default ``plant``) gives the feet's masses the force-torque
+    sensors compensate."""
     pelvis = model.pelvis(plant)
     gyro = builder.AddNamedSystem("gyroscope", Gyroscope(pelvis, RigidTransform()))
     accel = builder.AddNamedSystem(
@@ -283,14 +354,15 @@ def add_sensors(
         "sensor_noise", RandomSource(RandomDistribution.kGaussian, NOISE_SIZE, time_step)
     )
     instruments = builder.AddNamedSystem(
-        "instruments", Instruments(plant, model, config, time_step)
+        "instruments", Instruments(plant, model, config, time_step, nominal_plant)
     )
     builder.Connect(
         plant.get_state_output_port(model.instance), instruments.GetInputPort("true_state")
     )
     builder.Connect(
-        plant.get_contact_results_output_port(), instruments.GetInputPort("contact_results")
+        plant.get_reaction_forces_output_port(), instruments.GetInputPort("reaction_forces")
     )
+    builder.Connect(plant.get_body_poses_output_port(), instruments.GetInputPort("body_poses"))
     builder.Connect(gyro.get_measurement_output_port(), instruments.GetInputPort("gyro"))
     builder.Connect(accel.get_measurement_output_port(), instruments.GetInputPort("accelerometer"))
     builder.Connect(noise.get_output_port(), instruments.GetInputPort("noise"))

@@ -188,7 +188,30 @@ class Scenario:
             f"gait.planner_period ({self.gait.planner_period:g} s): the planner reads the "
             "verdict on its proposal at its next tick",
         )
+        noisy, qp = self.sensors.mode != "perfect", self.controller.mode == "whole_body_qp"
+        period, solve = self.sensors.period, self.controller.whole_body_qp.solve_period
+        check(
+            not noisy or _is_multiple(period, step),
+            f"sensors.period ({period:g} s) must be a whole multiple of "
+            f"plant_config.time_step ({step:g} s)",
+        )
+        check(
+            not qp or _is_multiple(solve, step),
+            f"controller.whole_body_qp.solve_period ({solve:g} s) must be a whole multiple "
+            f"of plant_config.time_step ({step:g} s)",
+        )
+        check(
+            not (noisy and qp) or _is_multiple(solve, period),
+            f"controller.whole_body_qp.solve_period ({solve:g} s) must be a whole multiple "
+            f"of sensors.period ({period:g} s): each solve reads a fresh estimate",
+        )
         return self
+
+
+def _is_multiple(period: float, step: float) -> bool:
+    """True when ``period`` is a whole number (>= 1) of ``step``s."""
+    n = round(period / step)
+    return n >= 1 and abs(period - n * step) <= 1e-9 * max(1.0, period)
 
 
 def check_model_url(url: str) -> None:

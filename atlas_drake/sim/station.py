@@ -235,10 +235,11 @@ def _add_sensing(builder, plant, control_plant, model, q_nominal, scenario: Scen
             None,
         )
     dt = scenario.plant_config.time_step
-    instruments = add_sensors(builder, plant, model, config, dt)
+    instruments = add_sensors(builder, plant, model, config, dt, control_plant)
     x0 = np.concatenate([q_nominal, np.zeros(plant.num_velocities())])
     estimator = builder.AddNamedSystem(
-        "estimator", StateEstimator(control_plant, model, config, dt, x0)
+        "estimator",
+        StateEstimator(control_plant, model, config, x0, dt),
     )
     for i in range(estimator.num_input_ports()):
         name = estimator.get_input_port(i).get_name()
