@@ -190,7 +190,10 @@ def run_load_transfer(scenario: Scenario) -> dict:
     _, status = station.log("step_status", context)
     _, x = station.log("state", context)
     swing = other_side(cfg.stance_foot)
-    col = {n: i for i, n in enumerate(DIAGNOSTIC_NAMES)}
+    names = list(getattr(station.controller, "diagnostic_names", DIAGNOSTIC_NAMES))
+    col = {n: i for i, n in enumerate(names)}
+    infeasible = diag[:, col["feasible"]] < 0.5
+    held = diag[:, col["qp_held"]] > 0.5 if "qp_held" in col else np.zeros(len(t), bool)
     per_foot = {}
     for side in SIDES:
         stance = diag[:, col[f"{side}_in_stance"]] > 0.5
@@ -208,7 +211,9 @@ def run_load_transfer(scenario: Scenario) -> dict:
             np.sum(phase == StepPhase.SWING) + np.sum(phase == StepPhase.WAIT_TOUCHDOWN)
         )
         * scenario.publish_period,
-        infeasible_ticks=int(np.sum(diag[:, col["feasible"]] < 0.5)),
+        infeasible_ticks=int(np.sum(infeasible)),
+        # ... of them, ticks that solved (the others held a solve's torques)
+        infeasible_solved_ticks=int(np.sum(infeasible & ~held)),
         reprojected_ticks=int(np.sum(diag[:, col["solver"]] == 2)),
         max_residual=float(diag[:, col["residual"]].max()),
         feet=per_foot,
@@ -343,6 +348,12 @@ def run_push(scenario: Scenario, direction_deg: float, impulse: float, moment: s
     return result
 
 
+def push_directions(directions: int) -> list[float]:
+    """The push directions of the exam [deg]: ``directions`` evenly spaced from 0
+    (forward) toward +y (left)."""
+    return [360.0 * i / directions for i in range(directions)]
+
+
 def push_survival(
     scenario: Scenario,
     moment: str,
@@ -359,8 +370,7 @@ def push_survival(
     (None if ``ceiling`` was survived).
     """
     out = {}
-    for i in range(directions):
-        deg = 360.0 * i / directions
+    for deg in push_directions(directions):
         lo, hi, j = 0.0, None, start
         while True:
             if run_push(scenario, deg, j, moment)["survived"]:
@@ -383,10 +393,8 @@ def push_survival(
 def push_check(scenario: Scenario, moment: str, impulse: float, directions: int = 8) -> dict:
     """One push of ``impulse`` [N s] in each of ``directions`` horizontal directions at
     ``moment`` (``run_push``): whether each was survived, and whether all were."""
-    out = {}
-    for i in range(directions):
-        deg = 360.0 * i / directions
-        out[f"{deg:g}"] = run_push(scenario, deg, impulse, moment)["survived"]
+    out = {f"{deg:g}": run_push(scenario, deg, impulse, moment)["survived"]
+           for deg in push_directions(directions)}  # fmt: skip
     return {"moment": moment, "impulse_n_s": impulse, "survived": out,
             "all_survived": all(out.values())}  # fmt: skip
 

@@ -9,6 +9,7 @@ core), or on an existing cluster (``--scheduler tcp://HOST:8786``), and writes
 the figures. A rerun skips the cases already finished.
 """
 
+import itertools
 import os
 import sys
 import time
@@ -74,32 +75,33 @@ def run_sweep(spec, out: Path, workers: int | None, scheduler: str | None, quiet
             client = Client(cluster)
             client.wait_for_workers(n)
         try:
-            # As many cases in flight as the cluster has threads, the next one submitted
+            # As many cases in flight as the cluster has threads (counted again as each
+            # case ends: workers that join later get cases too), the next one submitted
             # as one finishes. Submitted all at once, the scheduler gave 23 of 25
             # minute-long cases to one of two workers and never moved them (it cannot
             # know a task's length before one has run).
-            slots = max(sum(w["nthreads"] for w in client.scheduler_info()["workers"].values()), 1)
             queue = iter(todo)
             futures = {}
+            running = as_completed()
 
-            def submit_next(running):
-                for index, case, folder, text in queue:
+            def fill():
+                slots = max(sum(client.nthreads().values()), 1)
+                for index, case, folder, text in itertools.islice(
+                    queue, max(slots - len(futures), 0)
+                ):
                     future = client.submit(
-                        run_case, text, str(folder), spec.plots, spec.replay, key=folder.name
+                        run_case, str(folder), text, spec.plots, spec.replay, key=folder.name
                     )
                     futures[future] = (index, case)
                     running.add(future)
-                    return
 
-            running = as_completed()
-            for _ in range(slots):
-                submit_next(running)
+            fill()
             for future in running:
                 index, case = futures.pop(future)
                 rows[index] = result_row(index, case, future.result())
                 failures += not rows[index]["success"]
                 _progress(len(rows), len(prepared), failures, start, quiet, skipped)
-                submit_next(running)
+                fill()
         finally:
             client.close()
             if cluster is not None:

@@ -1,6 +1,7 @@
 """The sweep: spec parsing and cases (no simulation), and one 1-step case that gives the
 same summary inside the sweep (on a Dask LocalCluster) as run alone."""
 
+import csv
 import json
 
 import pytest
@@ -12,6 +13,8 @@ from atlas_drake.sim.sweep import (
     case_scenario,
     load_spec,
     push_yaml,
+    result_row,
+    run_case,
     write_results,
 )
 from atlas_drake.sim.walk import walk
@@ -70,6 +73,10 @@ def test_results_csv_and_json(tmp_path):
     assert json.loads((tmp_path / "results.json").read_text())["rows"] == rows
     lines = (tmp_path / "results.csv").read_text().splitlines()
     assert lines[0] == "case,a,success,end_reason" and lines[1].endswith('"x, y"')
+    quoted = [{"case": "000", "error": 'error: "gait.steps" must be, at least, 1'}]
+    write_results(quoted, tmp_path)
+    with open(tmp_path / "results.csv", newline="") as f:
+        assert list(csv.DictReader(f)) == quoted  # commas and quotes survive
 
 
 def test_a_case_gives_the_same_summary_alone_and_in_the_sweep(tmp_path):
@@ -113,3 +120,14 @@ def test_an_interrupted_case_is_not_finished(tmp_path):
     assert finished_summary(tmp_path)["exit_status"] == 0
     (tmp_path / "summary.json").write_text(json.dumps({"exit_status": 130, "interrupted": True}))
     assert finished_summary(tmp_path) is None
+
+
+def test_a_case_that_writes_no_summary_is_a_failed_row_not_the_sweeps_end(tmp_path):
+    folder = tmp_path / "cases" / "000_bad"
+    folder.mkdir(parents=True)
+    (folder / "scenario.yaml").write_text("gait: {steps: -3}\n")  # the run refuses it
+    summary = run_case(str(folder), "gait: {steps: -3}\n")
+    assert summary["exit_status"] == 2 and "gait.steps" in summary["error"]
+    row = result_row(0, {"random_seed": 0}, summary)
+    assert row["success"] is False and row["error"] == summary["error"]
+    assert not (folder / "summary.json").exists()  # a rerun runs it again

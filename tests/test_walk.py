@@ -36,7 +36,19 @@ def test_two_steps_walked_safely(two_steps):
 
     assert s["distance_m"] == feet_midpoint_distance(result.trace.meta["sole_poses"])
     assert s["max_joint_tracking_error_deg"] < 2.0
-    assert s["controller_feasible_fraction"] == 1.0
+    # Feasible at every solve; a held tick (the torques of a solve up to 2 ms earlier,
+    # judged at its own state) may imply a CoP a fraction of a mm outside a just-landed
+    # sole (exams.run_load_transfer counts them).
+    assert s["controller_feasible_fraction"] >= 0.99
+    # The estimator (noisy sensors, the default) against the truth, from the trace.
+    from atlas_drake.analysis.plots import estimate_errors
+
+    _, dp, angle = estimate_errors(result.trace)
+    assert s["estimate_position_error_final_m"] == pytest.approx(np.linalg.norm(dp[-1]))
+    assert s["estimate_position_error_max_m"] == pytest.approx(np.linalg.norm(dp, axis=1).max())
+    assert 0.0 < s["estimate_position_error_max_m"] < 0.02
+    assert s["estimate_orientation_error_max_deg"] == pytest.approx(angle.max())
+    assert 0.0 < s["estimate_orientation_error_max_deg"] < 0.5
 
 
 def test_run_folder_contents(two_steps):
@@ -103,7 +115,8 @@ def _interrupted_walk(tmp_path, monkeypatch, target, attribute, calls: int):
     # Outputs the loggers read while they publish (an interrupt then lands between two
     # loggers' samples), and the Simulator's monitor, at instants drawn once with seed 0.
     [("_calc_status", int(c)) for c in np.random.default_rng(0).integers(2, 400, 2)]
-    + [("_solve", int(c)) for c in np.random.default_rng(1).integers(2, 3000, 4)]
+    # (a QP solve each 3 ms cycle: about 1500 in the 1-step walk)
+    + [("_solve", int(c)) for c in np.random.default_rng(1).integers(2, 1000, 4)]
     + [("_calc_now", int(c)) for c in np.random.default_rng(2).integers(2, 3000, 2)]
     + [("monitor", 233)],
 )

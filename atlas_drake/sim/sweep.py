@@ -22,6 +22,7 @@ scenario: ``python -m atlas_drake.run --scenario`` reruns it alone) and what a w
 writes. A case whose folder has a ``summary.json`` is finished: a rerun skips it.
 """
 
+import csv
 import itertools
 import json
 import math
@@ -53,6 +54,9 @@ RESULT_FIELDS = (
     "recoveries",
     "final_position_error_m",  # goal walks: the feet midpoint's final pose error
     "final_yaw_error_deg",
+    "estimate_position_error_max_m",  # noisy sensors: the pelvis estimate against the truth
+    "estimate_position_error_final_m",
+    "estimate_orientation_error_max_deg",
 )
 PUSH_AXES = ("push.impulse", "push.direction", "push.time", "push.duration", "push.body")
 PUSH_DEFAULTS = {"impulse": 0.0, "direction": 0.0, "time": 1.0, "duration": 0.1, "body": "utorso"}
@@ -165,21 +169,24 @@ def case_id(index: int, case: dict) -> str:
     return "".join(c if c.isalnum() or c in "-_." else "-" for c in text)[:120]
 
 
-def run_case(scenario_yaml: str, folder: str, plots: bool = False, replay: bool = False) -> dict:
+def run_case(folder: str, scenario_yaml: str, plots: bool = False, replay: bool = False) -> dict:
     """One case (the Dask task): ``python -m atlas_drake.run --scenario
-    folder/scenario.yaml --out folder`` in a fresh interpreter, which this task waits for;
-    returns the case's summary (with the walk's exit status). Raises RuntimeError when
-    the run wrote no summary (its last line of stderr says why).
+    folder/scenario.yaml --out folder`` in a fresh interpreter, which this task waits for
+    (the scenario is written there first when the worker's filesystem lacks it: a remote
+    worker; the results are then that worker's);
+    returns the case's summary (with the walk's exit status). A run that wrote no
+    summary (it crashed, or could not start) gives ``{"exit_status": ..., "error": its
+    last line of stderr}``: a failed row, run again by a rerun.
 
     A process per case, not the walk in the worker's task thread: there a minute of
     Python holding the GIL shares it with the worker's own threads, and 8 one-step
     cases on 2 workers ran only 1.3x faster than on 1 (``benchmarks/bench_sweep.py``).
     It is also, by construction, the same run as the command's."""
     folder = Path(folder)
-    scenario_file = folder / "scenario.yaml"
-    folder.mkdir(parents=True, exist_ok=True)
-    scenario_file.write_text(scenario_yaml)
-    command = [sys.executable, "-m", "atlas_drake.run", "--scenario", str(scenario_file)]
+    if not (folder / "scenario.yaml").is_file():
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "scenario.yaml").write_text(scenario_yaml)
+    command = [sys.executable, "-m", "atlas_drake.run", "--scenario", str(folder / "scenario.yaml")]
     command += ["--out", str(folder), "--quiet"]
     command += [] if plots else ["--no-plots"]
     command += [] if replay else ["--no-replay"]
@@ -187,7 +194,7 @@ def run_case(scenario_yaml: str, folder: str, plots: bool = False, replay: bool 
     summary_file = folder / "summary.json"
     if not summary_file.is_file():
         last = (done.stderr.strip().splitlines() or ["(no output)"])[-1]
-        raise RuntimeError(f"case {folder.name}: exit status {done.returncode}: {last}")
+        return {"exit_status": done.returncode, "error": last}
     return json.loads(summary_file.read_text())
 
 
@@ -197,6 +204,7 @@ def result_row(case_index: int, case: dict, summary: dict) -> dict:
     for name in RESULT_FIELDS:
         row[name] = summary.get(name)
     row["exit_status"] = summary.get("exit_status")
+    row["error"] = summary.get("error")  # set when the run wrote no summary
     row["success"] = bool(
         not summary.get("fell")
         and summary.get("steps_completed") is not None
@@ -212,15 +220,11 @@ def write_results(rows: list[dict], out: Path) -> tuple[Path, Path]:
     columns = []
     for row in rows:
         columns.extend(k for k in row if k not in columns)
-    lines = [",".join(columns)]
-    for row in rows:
-        cells = []
-        for c in columns:
-            v = row.get(c, "")
-            text = "" if v is None else str(v)
-            cells.append(f'"{text}"' if "," in text else text)
-        lines.append(",".join(cells))
-    (out / "results.csv").write_text("\n".join(lines) + "\n")
+    with open(out / "results.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=columns, restval="", lineterminator="\n")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: "" if v is None else v for k, v in row.items()})
     return out / "results.json", out / "results.csv"
 
 

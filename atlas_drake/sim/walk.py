@@ -24,7 +24,7 @@ from pydrake.geometry import Box, Cylinder, Meshcat, MeshcatCone, Rgba
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import EventStatus
 
-from atlas_drake.analysis.plots import save_all
+from atlas_drake.analysis.plots import estimate_errors, save_all
 from atlas_drake.analysis.traces import Signal, Trace, feet_midpoint_distance, state_names
 from atlas_drake.planning.agents import WeightsFileError, load_agents, make_agents, save_agents
 from atlas_drake.planning.footsteps import midpoint, wrap
@@ -333,11 +333,27 @@ def summarize(trace, scenario, wall, pretrain_wall, station, plan, context) -> d
         "rms_joint_tracking_error_deg": float(math.sqrt(np.mean(errors**2))),
         "controller_tick_us_median": float(np.median(ticks)) if ticks else None,
         "controller_feasible_fraction": float(trace.column("diagnostics", "feasible")[1].mean()),
+        **estimate_figures(trace),
         "agents": episodes,
         "action_map": scenario.gait.action_map,
         "controller": scenario.controller.mode,
         "seed": scenario.random_seed,
         "scenario": scenario_dict(scenario),
+    }
+
+
+def estimate_figures(trace) -> dict:
+    """The state estimator's pelvis errors against the truth over the walk (noisy
+    sensors; none with ``sensors: {mode: perfect}``): the largest and the final position
+    error [m] and the largest orientation error [deg]."""
+    if "estimated_state" not in trace.signals:
+        return {}
+    _, dp, angle = estimate_errors(trace)
+    distance = np.linalg.norm(dp, axis=1)
+    return {
+        "estimate_position_error_max_m": float(distance.max()),
+        "estimate_position_error_final_m": float(distance[-1]),
+        "estimate_orientation_error_max_deg": float(angle.max()),
     }
 
 
