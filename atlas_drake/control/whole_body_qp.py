@@ -449,12 +449,9 @@ class WholeBodyQpController(LeafSystem):
         v = x[self._nq :]
 
         # ---- Drake calls (those of a kind back to back).
-        M = plant.CalcMassMatrix(ctx)
-        h = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx) + self._damping * v
+        M, h, Jc, bc = self._contact_dynamics(v, stance)
         jac, bias = plant.CalcJacobianSpatialVelocity, plant.CalcBiasSpatialAcceleration
         soles = self._soles
-        Jc = tuple(jac(ctx, _kV, soles[s], _ZERO3, world, soles[s]) for s in stance)
-        bc = tuple(bias(ctx, _kV, soles[s], _ZERO3, world, soles[s]).get_coeffs() for s in stance)
         J_T = plant.CalcJacobianAngularVelocity(ctx, _kV, self._torso_frame, world, world)
         b_T = bias(ctx, _kV, self._torso_frame, _ZERO3, world, world).get_coeffs()[:3]
         if swing is not None:
@@ -684,20 +681,22 @@ class WholeBodyQpController(LeafSystem):
     def _calc_diagnostics(self, context, output) -> None:
         sol = self._solution.Eval(context)
         if sol.held and sol.stance:  # the held torques judged at this tick's state
-            plant, ctx, world, soles = self._plant, self._context, self._world, self._soles
             x = self._state_port.Eval(context)
-            plant.SetPositionsAndVelocities(ctx, x)
-            M = plant.CalcMassMatrix(ctx)
-            h = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
-            h += self._damping * x[self._nq :]
-            jac, bias = plant.CalcJacobianSpatialVelocity, plant.CalcBiasSpatialAcceleration
-            Jc = tuple(jac(ctx, _kV, soles[s], _ZERO3, world, soles[s]) for s in sol.stance)
-            bc = tuple(
-                bias(ctx, _kV, soles[s], _ZERO3, world, soles[s]).get_coeffs() for s in sol.stance
-            )
+            self._plant.SetPositionsAndVelocities(self._context, x)
             sol = copy.copy(sol)  # the cached solution stays as the tick computed it
-            sol.M, sol.h, sol.Jc, sol.bias = M, h, Jc, bc
+            sol.M, sol.h, sol.Jc, sol.bias = self._contact_dynamics(x[self._nq :], sol.stance)
         output.SetFromVector(self.diagnostics_vector(sol))
+
+    def _contact_dynamics(self, v: np.ndarray, stance: tuple) -> tuple:
+        """(M, h = C v - tau_g + D v, J_V_WS_S and J'_S v of each stance sole) at the
+        state already set in the scratch context (velocities ``v``)."""
+        plant, ctx, world, soles = self._plant, self._context, self._world, self._soles
+        M = plant.CalcMassMatrix(ctx)
+        h = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx) + self._damping * v
+        jac, bias = plant.CalcJacobianSpatialVelocity, plant.CalcBiasSpatialAcceleration
+        Jc = tuple(jac(ctx, _kV, soles[s], _ZERO3, world, soles[s]) for s in stance)
+        bc = tuple(bias(ctx, _kV, soles[s], _ZERO3, world, soles[s]).get_coeffs() for s in stance)
+        return M, h, Jc, bc
 
     def implied_wrenches(self, sol: QpSolution) -> dict:
         """side -> F_S (6): the contact wrench at So, in S, that the output torques imply
