@@ -1,6 +1,7 @@
 """Shared fixtures: one plant with Atlas (no simulation) for the unit tests."""
 
 import pytest
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 
@@ -16,6 +17,19 @@ def add_atlas_plant(builder: DiagramBuilder, scenario: Scenario):
     plant.Finalize()
     model.finalize(plant)
     return plant, scene_graph, model, robot.nominal_posture(plant, model, scenario.stand)
+
+
+def rolled_about_sole(plant, model, q, side: str, roll: float):
+    """Positions q with the whole robot turned by ``roll`` [rad] about the x axis through
+    the ``side`` sole's origin (the robot rigidly tipped, as over a rolling foot)."""
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositions(ctx, q)
+    p_WSo = model.sole_frame(plant, side).CalcPoseInWorld(ctx).translation()
+    R = RotationMatrix.MakeXRotation(roll)
+    X_turn = RigidTransform(R, p_WSo - R.multiply(p_WSo))
+    pelvis = model.pelvis(plant)
+    plant.SetFreeBodyPose(ctx, pelvis, X_turn @ plant.EvalBodyPoseInWorld(ctx, pelvis))
+    return plant.GetPositions(ctx).copy()
 
 
 class AtlasPlant:

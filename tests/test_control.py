@@ -11,9 +11,9 @@ import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from atlas_drake.control.computed_torque import ComputedTorqueController
-from atlas_drake.control.wrench import DIAGNOSTIC_NAMES
+from atlas_drake.control.wrench import DIAGNOSTIC_NAMES, friction_pyramid_wrenches
 from atlas_drake.kinematics.posture import PostureSolver, PostureTasks, sole_poses
-from atlas_drake.robot.contact import STANCE_SIDES, SupportMode
+from atlas_drake.robot.contact import SOLE, STANCE_SIDES, SupportMode
 from atlas_drake.sim.scenario import Scenario
 
 G = 9.81
@@ -261,3 +261,21 @@ def test_contexts_keep_their_own_solutions(atlas):
     dut.GetOutputPort("diagnostics").Eval(ctx2)
     np.testing.assert_array_equal(u1, u_ref)
     np.testing.assert_array_equal(dut.GetOutputPort("diagnostics").Eval(ctx1), d_ref)
+
+
+@pytest.mark.parametrize("inset", [0.0, 0.01])
+def test_friction_pyramid_edges_act_at_the_inset_corners(inset):
+    """Each unit edge force's CoP is its corner, moved ``inset`` inward, and it lies on
+    the pyramid's edge (|f_t| = mu f_z)."""
+    mu = 0.7
+    E = friction_pyramid_wrenches(mu, inset)
+    assert E.shape == (6, 16)
+    tau, f = E[:3], E[3:]
+    cop = np.stack([-tau[1] / f[2], tau[0] / f[2]], axis=1)  # (x, y) in S
+    corners = np.repeat(SOLE.corners_S(inset)[:, :2], 4, axis=0)
+    np.testing.assert_allclose(cop, corners, atol=1e-12)
+    assert np.abs(cop[:, 0]).max() == pytest.approx(0.5 * SOLE.length - inset)
+    assert np.abs(cop[:, 1]).max() == pytest.approx(0.5 * SOLE.width - inset)
+    np.testing.assert_allclose(np.hypot(f[0], f[1]), mu * f[2])
+    with pytest.raises(ValueError, match="no sole rectangle"):
+        SOLE.corners_S(0.5 * SOLE.width)

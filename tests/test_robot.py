@@ -71,3 +71,16 @@ def test_bad_model_url_is_clear():
 
     with pytest.raises(ValueError, match="cannot load Atlas"):
         robot.add_atlas(MultibodyPlant(1e-3), "package://atlas_drake_models/urdf/nope.urdf")
+
+
+def test_level_pose_keeps_origin_and_heading_and_turns_z_vertical():
+    from pydrake.math import RigidTransform, RollPitchYaw
+
+    X = RigidTransform(RollPitchYaw(0.3, -0.2, 0.7), [0.1, -0.2, 0.05])
+    L = robot.level_pose(X)
+    np.testing.assert_array_equal(L.translation(), X.translation())
+    np.testing.assert_allclose(L.rotation().matrix()[:, 2], [0.0, 0.0, 1.0], atol=1e-12)
+    x_X, x_L = X.rotation().matrix()[:, 0], L.rotation().matrix()[:, 0]
+    assert np.arctan2(x_L[1], x_L[0]) == np.arctan2(x_X[1], x_X[0])  # same heading
+    # A level pose is its own level pose.
+    np.testing.assert_allclose(robot.level_pose(L).GetAsMatrix4(), L.GetAsMatrix4(), atol=1e-12)

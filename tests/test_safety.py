@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import add_atlas_plant
+from conftest import add_atlas_plant, rolled_about_sole
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import ContactResults
@@ -243,6 +243,23 @@ def test_nominal_proposal_is_approved_with_the_hand_margin(atlas):
     assert np.linalg.norm(status[[S["penalty_dx"], S["penalty_dy"]]]) == pytest.approx(
         margin - band, abs=1e-9
     )
+
+
+def test_prediction_anchors_at_the_level_sole_when_the_stance_foot_rolls(atlas):
+    """Tipped 10 deg about the left sole in single support: the nominal proposal's CoM is
+    predicted where it is with that sole flat (as the controller's reference), not with
+    the tipped sole."""
+    plant, _, model, q0 = atlas
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositions(ctx, q0)
+    flat = robot.com_position(plant, ctx, model)
+    q = rolled_about_sole(plant, model, q0, "left", np.radians(-10.0))
+    h = Harness(plant, model, q, SupportMode.LEFT)
+    status, _ = h.step(_targets(q0[model.q_index]))
+    np.testing.assert_allclose(
+        status[[S["predicted_com_x"], S["predicted_com_y"]]], flat[:2], atol=1e-9
+    )
+    assert abs(status[S["com_y"]] - flat[1]) > 0.1  # the measured CoM is tipped
 
 
 def test_leaning_proposal_is_vetoed_and_the_last_approval_held(atlas):

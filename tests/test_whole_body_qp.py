@@ -7,6 +7,7 @@ C v - tau_g, the joint damping and the sole Jacobians.
 
 import numpy as np
 import pytest
+from conftest import rolled_about_sole
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from atlas_drake.control.whole_body_qp import (
@@ -118,11 +119,38 @@ def test_single_support_moves_the_com_toward_the_stance_sole_within_the_sole(atl
     assert d["qp_status"] == 1 and d["feasible"] == 1.0
     assert d["left_in_stance"] == 1.0 and d["right_in_stance"] == 0.0
     _, (F_l,) = _forward_dynamics(atlas, x, u, ("left",))
-    margin = d["left_cop_margin"]
-    assert margin >= -1e-6
+    # The CoP stays cop_margin inside the sole's edge, where the QP's corners are.
+    cop_margin = Scenario().controller.whole_body_qp.cop_margin
+    assert cop_margin > 0.0
+    assert d["left_cop_margin"] == pytest.approx(cop_margin, abs=1e-4)
     # The CoM cannot be held where it is: the CoM acceleration task is not met.
     assert d["com_accel_task_error"] > 0.1  # [m/s^2]
     assert -F_l[1] / F_l[5] == pytest.approx(d["left_cop_x"], abs=1e-6)
+    # Without the margin the same demand puts the CoP on the edge itself.
+    scenario = Scenario()
+    scenario.controller.whole_body_qp.cop_margin = 0.0
+    dut, ctx = _make(atlas, scenario)
+    _fix(dut, ctx, x, _hold(atlas), SupportMode.LEFT)
+    assert _diag(dut.GetOutputPort("diagnostics").Eval(ctx))["left_cop_margin"] < 1e-4
+
+
+def test_references_anchor_at_the_level_sole_when_the_stance_foot_rolls(atlas):
+    """The robot tipped 10 deg about its stance sole (a foot rolling onto its edge): the
+    commanded CoM is where the posture puts it with that sole flat on the ground (the
+    plan), not 0.15 m out with the tipped sole."""
+    plant, model = atlas.plant, atlas.model
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositions(ctx, atlas.q_nominal)
+    p_WCm_flat = plant.CalcCenterOfMassPositionInWorld(ctx)
+    q = rolled_about_sole(plant, model, atlas.q_nominal, "left", np.radians(-10.0))
+    plant.SetPositions(ctx, q)
+    p_WCm_tipped = plant.CalcCenterOfMassPositionInWorld(ctx)
+    assert abs(p_WCm_tipped[1] - p_WCm_flat[1]) > 0.1  # the tip moves the CoM itself
+    dut, dctx = _make(atlas)
+    _fix(dut, dctx, _at_rest(atlas, q), _hold(atlas), SupportMode.LEFT)
+    d = _diag(dut.GetOutputPort("diagnostics").Eval(dctx))
+    assert d["com_desired_x"] == pytest.approx(p_WCm_flat[0], abs=1e-9)
+    assert d["com_desired_y"] == pytest.approx(p_WCm_flat[1], abs=1e-9)
 
 
 def test_impossible_com_demand_is_reported_not_hidden(atlas):
@@ -140,7 +168,9 @@ def test_impossible_com_demand_is_reported_not_hidden(atlas):
     assert d["com_error_x"] > 0.1
     assert d["com_accel_task_error"] > 1.0  # [m/s^2] asked and not given
     assert d["feasible"] == 1.0  # what it does give, the soles can give
-    assert min(d["left_cop_margin"], d["right_cop_margin"]) < 0.01  # at the toes' edge
+    # At the toes' edge the QP allows: cop_margin inside the sole's.
+    cop_margin = scenario.controller.whole_body_qp.cop_margin
+    assert min(d["left_cop_margin"], d["right_cop_margin"]) == pytest.approx(cop_margin, abs=1e-4)
 
 
 def test_infeasible_torque_limits_fail_the_solve_hold_the_last_torques_and_count(atlas):

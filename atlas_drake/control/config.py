@@ -69,6 +69,9 @@ class WholeBodyQpConfig:
     acceleration_weight: float = 1e-5  # regularisation of all of v' [1/(rad/s^2)^2]
     share_floor: float = 0.02  # floor added to a foot's load share in the force weight [-]
     friction_pyramid_mu: float = 0.7  # friction coefficient of the sole-corner pyramids [-]
+    # How far inside each sole's edges the QP keeps its CoP (the pyramids' corners are
+    # inset by it): a CoP on the very edge leaves the foot no margin before it rolls [m].
+    cop_margin: float = 0.01
     solve_period: float = 0.003  # one QP per cycle (333 Hz), the torques held between [s]
     solver_iteration_limit: int = 1000  # DAQP active-set iterations before a solve fails [-]
     solver_primal_tolerance: float = 1e-6  # DAQP primal feasibility tolerance [N, m/s^2]
@@ -96,6 +99,7 @@ class WholeBodyQpConfig:
         "acceleration_weight": positive(1.0),
         "share_floor": positive(1.0),
         "friction_pyramid_mu": positive(5.0),
+        "cop_margin": Range(0.0, 0.05, "m"),
         "solve_period": Range(1e-4, 0.01, "s"),  # the plant steps at 1 ms
         "solver_iteration_limit": Range(1, 100000),
         "solver_primal_tolerance": Range(0.0, 1.0, low_open=True, high_open=True),

@@ -13,11 +13,12 @@ tick solves, over x = [beta (16 per stance sole); v' (nv = 36)],
 with h = C v - tau_g + D v (Drake's ``M v' + C v = tau_g + B u + J^T f`` plus the joint
 damping D), G = sum_S J_S^T E the generalized force of unit edge forces (E:
 ``control.friction_pyramid_wrenches``, 4 pyramid edges at each of the sole's 4
-corners, so every feasible force has positive normal force, lies in the friction cone
-and has its centre of pressure inside the sole). The torques are the joint rows,
-``u = M_j v' + h_j - G_j beta``. Every task is a cost, so the QP is feasible whenever
-the torque limits allow the robot to be held at all: under a push the CoM task gives
-way before the contacts do.
+corners inset by ``cop_margin``, so every feasible force has positive normal force, lies
+in the friction cone and has its centre of pressure at least ``cop_margin`` inside the
+sole: a CoP on the very edge leaves no margin before the foot rolls). The torques are
+the joint rows, ``u = M_j v' + h_j - G_j beta``. Every task is a cost, so the QP is
+feasible whenever the torque limits allow the robot to be held at all: under a push the
+CoM task gives way before the contacts do.
 
 Tasks (desired accelerations are PD laws, gains in ``WholeBodyQpConfig``):
 - CoM: ``a_c = kp (p_WCm_d - p_WCm) + kd (v_WCm_d - v_WCm)``;
@@ -88,7 +89,7 @@ from atlas_drake.control.wrench import (
     friction_pyramid_wrenches,
 )
 from atlas_drake.robot.contact import SIDES, SOLE, STANCE_SIDES, SupportMode
-from atlas_drake.robot.model import AtlasModel
+from atlas_drake.robot.model import AtlasModel, level_pose
 
 _kV = JacobianWrtVariable.kV
 _ZERO3 = np.zeros(3)
@@ -337,7 +338,7 @@ class WholeBodyQpController(LeafSystem):
         self._limits_v = np.zeros(nv - 6)  # in v's joint order
         self._limits_v[self._vj] = self._limits
         self._mu = cfg.friction_pyramid_mu
-        self._E = E = friction_pyramid_wrenches(cfg.friction_pyramid_mu)
+        self._E = E = friction_pyramid_wrenches(cfg.friction_pyramid_mu, cfg.cop_margin)
         self._k = k = E.shape[1]
         self._qps = {
             int(SupportMode.DOUBLE): _ModeQp(2, nv, k, n),
@@ -631,7 +632,8 @@ class WholeBodyQpController(LeafSystem):
 
     def _references(self, desired, X_WS, stance, swing) -> dict:
         """Commanded p_WCm, orientation errors (functions of the measured R) and the swing
-        sole's pose, by FK of q_d with the base anchored at the stance soles.
+        sole's pose, by FK of q_d with the base anchored at the stance soles, each made
+        level (``robot.model.level_pose``: the measured origin and heading, flat).
 
         In double support the two anchors are blended by the desired posture's own load
         shares (where its CoM lies between its sole centres), not the measured CoM's: a
@@ -655,7 +657,7 @@ class WholeBodyQpController(LeafSystem):
         for s, w in weights.items():
             if w <= 0.0:
                 continue
-            X_WP = X_WS[s] @ X_PS[s].inverse()
+            X_WP = level_pose(X_WS[s]) @ X_PS[s].inverse()
             p_WCm += w * (X_WP @ p_PCm)
             R_WP_d.append((w, X_WP.rotation().matrix()))
             if X_WP_main is None or w > 0.5:

@@ -64,15 +64,17 @@ ControllerDiagnostics = namedview("ControllerDiagnostics", DIAGNOSTIC_NAMES)
 _NF = len(FOOT_DIAGNOSTICS)
 
 
-def friction_pyramid_wrenches(mu: float) -> np.ndarray:
+def friction_pyramid_wrenches(mu: float, inset: float = 0.0) -> np.ndarray:
     """E_S (6, 16): spatial forces at So, in S, of unit edge forces at the sole corners.
 
     Column 4 k + j is the unit vector ``normalize(t_j * mu + n)`` (n = +z, t_j in
-    +x, -x, +y, -y) applied at corner k of ``SoleGeometry.corners_S``.
+    +x, -x, +y, -y) applied at corner k of ``SoleGeometry.corners_S(inset)``: with an
+    inset [m] every non-negative combination has its CoP at least that far inside the
+    sole's edges.
     """
     tangents = np.array([[1, 0], [-1, 0], [0, 1], [0, -1]], dtype=float)
     columns = []
-    for corner in SOLE.corners_S():
+    for corner in SOLE.corners_S(inset):
         for t in tangents:
             d = np.array([mu * t[0], mu * t[1], 1.0])
             d /= np.linalg.norm(d)

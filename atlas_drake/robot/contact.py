@@ -49,13 +49,16 @@ class SoleGeometry:
         y = 0.5 * (self.y_outer - self.y_inner) * (1.0 if side == "left" else -1.0)
         return np.array([0.5 * (self.x_min + self.x_max), y, self.z_sole])
 
-    def corners_S(self) -> np.ndarray:
-        """The 4 corners of the contact rectangle in the sole frame S, (4, 3).
+    def corners_S(self, inset: float = 0.0) -> np.ndarray:
+        """The 4 corners of the contact rectangle in the sole frame S, (4, 3), each moved
+        ``inset`` [m] inward along x and y (0: the contact points' rectangle).
 
         Order: heel-right, toe-right, toe-left, heel-left (counter-clockwise seen
         from above).
         """
-        hx, hy = 0.5 * self.length, 0.5 * self.width
+        hx, hy = 0.5 * self.length - inset, 0.5 * self.width - inset
+        if hx <= 0.0 or hy <= 0.0:
+            raise ValueError(f"an inset of {inset} m leaves no sole rectangle")
         return np.array([[-hx, -hy, 0.0], [hx, -hy, 0.0], [hx, hy, 0.0], [-hx, hy, 0.0]])
 
 

@@ -14,6 +14,7 @@ Conventions used throughout the package:
   contact rectangle, on the sole plane, axes parallel to the foot frame.
 """
 
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,7 +22,7 @@ from pathlib import Path
 import numpy as np
 from atlas_drake_models import ATLAS_PACKAGE_DIR
 from pydrake.geometry import Box, Sphere
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame, ModelInstanceIndex, SpatialInertia
@@ -221,6 +222,17 @@ def add_ground(plant: MultibodyPlant, static_friction: float, dynamic_friction: 
     plant.RegisterVisualGeometry(
         world, RigidTransform([0, 0, -0.005]), Box(20, 20, 0.01), "ground", [0.55, 0.6, 0.55, 1.0]
     )
+
+
+def level_pose(X_WS: RigidTransform) -> RigidTransform:
+    """X_WS with its z axis turned vertical: the same origin and heading (the yaw of its
+    x axis). A stance sole as the plan has it, flat on the ground: the controller's
+    references and the safety system's prediction anchor at it, so a sole that rolls onto
+    an edge does not tilt the commanded CoM with it (a 10 deg roll would move a CoM
+    anchored there 0.15 m)."""
+    x_W = X_WS.rotation().matrix()[:, 0]
+    yaw = math.atan2(x_W[1], x_W[0])
+    return RigidTransform(RotationMatrix.MakeZRotation(yaw), X_WS.translation())
 
 
 def sole_contact_points_F(side: str) -> np.ndarray:

@@ -18,7 +18,7 @@ from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from atlas_drake.robot.contact import SIDES, left_load_share, normalize_mode, stance_sides
-from atlas_drake.robot.model import AtlasModel
+from atlas_drake.robot.model import AtlasModel, level_pose
 from atlas_drake.safety.config import SafetyConfig
 from atlas_drake.safety.falls import body_touches, fall_message, fall_reason, non_foot_geometry_ids
 from atlas_drake.safety.polygon import (
@@ -76,7 +76,8 @@ class SupportPolygonSafety(LeafSystem):
        support polygon, the CoM projection, its margin and the pelvis height.
     2. Predicted: FK of the proposed joint positions gives, in the pelvis frame P, the
        CoM p_PCm and each sole's pose X_PS. The floating base is placed so the stance
-       sole stays where it measures now: ``X_WP = X_WS_measured * X_PS^-1`` and
+       sole stays where it measures now, made level (flat, its heading kept):
+       ``X_WP = level(X_WS_measured) * X_PS^-1`` and
        ``p_WCm_pred = X_WP p_PCm``. In double support each sole gives a prediction and
        the two are blended by the feet's load shares (the controller's share rule: where
        the measured CoM lies on the segment from the right sole centre (0) to the left
@@ -242,8 +243,9 @@ class SupportPolygonSafety(LeafSystem):
 
     def _predict(self, proposal: np.ndarray, X_WS: dict, com: np.ndarray) -> np.ndarray:
         """p_WCm (3) predicted for the proposal: FK with P = W, then each stance sole
-        anchored where it measures, ``p_WCm = X_WS * X_PS^-1 * p_PCm``, the anchors
-        blended by load share (double support)."""
+        anchored where it measures, made level (``level_pose``, as the controller's
+        references), ``p_WCm = level(X_WS) * X_PS^-1 * p_PCm``, the anchors blended by
+        load share (double support)."""
         plant, ctx = self._plant, self._context
         weights = _anchor_weights(X_WS, com)
         q = self._q_base
@@ -254,8 +256,7 @@ class SupportPolygonSafety(LeafSystem):
         for s, w in weights.items():
             if w > 0.0:
                 X_PS = self._soles[s].CalcPoseInWorld(ctx)
-                p_SCm = X_PS.rotation().matrix().T @ (p_PCm - X_PS.translation())
-                predicted += w * (X_WS[s].rotation().matrix() @ p_SCm + X_WS[s].translation())
+                predicted += w * (level_pose(X_WS[s]) @ (X_PS.inverse() @ p_PCm))
         return predicted
 
     def _body_touches(self, context) -> bool:
