@@ -19,13 +19,15 @@ def add_atlas_plant(builder: DiagramBuilder, scenario: Scenario):
     return plant, scene_graph, model, robot.nominal_posture(plant, model, scenario.stand)
 
 
-def rolled_about_sole(plant, model, q, side: str, roll: float):
-    """Positions q with the whole robot turned by ``roll`` [rad] about the x axis through
-    the ``side`` sole's origin (the robot rigidly tipped, as over a rolling foot)."""
+def rolled_about_sole(plant, model, q, side: str, roll: float, yaw: float = 0.0):
+    """Positions q with the whole robot turned about the ``side`` sole's origin: by
+    ``yaw`` [rad] about the vertical, then by ``roll`` [rad] about the (turned) sole's x
+    axis (the robot rigidly tipped, as over a rolling foot). roll = 0: the robot turned
+    on the spot, soles flat."""
     ctx = plant.CreateDefaultContext()
     plant.SetPositions(ctx, q)
     p_WSo = model.sole_frame(plant, side).CalcPoseInWorld(ctx).translation()
-    R = RotationMatrix.MakeXRotation(roll)
+    R = RotationMatrix.MakeZRotation(yaw) @ RotationMatrix.MakeXRotation(roll)
     X_turn = RigidTransform(R, p_WSo - R.multiply(p_WSo))
     pelvis = model.pelvis(plant)
     plant.SetFreeBodyPose(ctx, pelvis, X_turn @ plant.EvalBodyPoseInWorld(ctx, pelvis))

@@ -1,6 +1,7 @@
 """robot.py: joint groups, limits, the nominal posture and the soles."""
 
 import numpy as np
+import pytest
 
 from atlas_drake.robot import model as robot
 
@@ -81,6 +82,10 @@ def test_level_pose_keeps_origin_and_heading_and_turns_z_vertical():
     np.testing.assert_array_equal(L.translation(), X.translation())
     np.testing.assert_allclose(L.rotation().matrix()[:, 2], [0.0, 0.0, 1.0], atol=1e-12)
     x_X, x_L = X.rotation().matrix()[:, 0], L.rotation().matrix()[:, 0]
-    assert np.arctan2(x_L[1], x_L[0]) == np.arctan2(x_X[1], x_X[0])  # same heading
+    assert np.arctan2(x_L[1], x_L[0]) == pytest.approx(np.arctan2(x_X[1], x_X[0]))  # heading
+    # A sole standing on its toe (x vertical): the heading is its y axis'.
+    X_up = RigidTransform(RollPitchYaw(0.0, -np.pi / 2, 0.4), [0.0, 0.0, 0.1])
+    y_L = robot.level_pose(X_up).rotation().matrix()[:, 1]
+    np.testing.assert_allclose(y_L, X_up.rotation().matrix()[:, 1], atol=1e-9)
     # A level pose is its own level pose.
     np.testing.assert_allclose(robot.level_pose(L).GetAsMatrix4(), L.GetAsMatrix4(), atol=1e-12)

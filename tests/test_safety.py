@@ -245,21 +245,22 @@ def test_nominal_proposal_is_approved_with_the_hand_margin(atlas):
     )
 
 
-def test_prediction_anchors_at_the_level_sole_when_the_stance_foot_rolls(atlas):
-    """Tipped 10 deg about the left sole in single support: the nominal proposal's CoM is
-    predicted where it is with that sole flat (as the controller's reference), not with
-    the tipped sole."""
+@pytest.mark.parametrize("yaw", [0.0, 0.6])
+def test_prediction_anchors_at_the_level_sole_when_the_stance_foot_rolls(atlas, yaw):
+    """Turned by yaw and tipped 10 deg about the left sole's x axis in single support:
+    the nominal proposal's CoM is predicted where it is with that sole flat and its
+    heading kept (as the controller's reference), not with the tipped sole."""
     plant, _, model, q0 = atlas
     ctx = plant.CreateDefaultContext()
-    plant.SetPositions(ctx, q0)
+    plant.SetPositions(ctx, rolled_about_sole(plant, model, q0, "left", 0.0, yaw))
     flat = robot.com_position(plant, ctx, model)
-    q = rolled_about_sole(plant, model, q0, "left", np.radians(-10.0))
+    q = rolled_about_sole(plant, model, q0, "left", np.radians(-10.0), yaw)
     h = Harness(plant, model, q, SupportMode.LEFT)
     status, _ = h.step(_targets(q0[model.q_index]))
     np.testing.assert_allclose(
         status[[S["predicted_com_x"], S["predicted_com_y"]]], flat[:2], atol=1e-9
     )
-    assert abs(status[S["com_y"]] - flat[1]) > 0.1  # the measured CoM is tipped
+    assert np.hypot(status[S["com_x"]] - flat[0], status[S["com_y"]] - flat[1]) > 0.1  # tipped
 
 
 def test_leaning_proposal_is_vetoed_and_the_last_approval_held(atlas):

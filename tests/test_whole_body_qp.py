@@ -134,18 +134,20 @@ def test_single_support_moves_the_com_toward_the_stance_sole_within_the_sole(atl
     assert _diag(dut.GetOutputPort("diagnostics").Eval(ctx))["left_cop_margin"] < 1e-4
 
 
-def test_references_anchor_at_the_level_sole_when_the_stance_foot_rolls(atlas):
-    """The robot tipped 10 deg about its stance sole (a foot rolling onto its edge): the
-    commanded CoM is where the posture puts it with that sole flat on the ground (the
-    plan), not 0.15 m out with the tipped sole."""
+@pytest.mark.parametrize("yaw", [0.0, 0.6])
+def test_references_anchor_at_the_level_sole_when_the_stance_foot_rolls(atlas, yaw):
+    """The robot (turned by yaw on its left sole) tipped 10 deg about that sole's x axis
+    (a foot rolling onto its edge): the commanded CoM is where the posture puts it with
+    that sole flat on the ground and its heading kept (the plan), not 0.15 m out with
+    the tipped sole."""
     plant, model = atlas.plant, atlas.model
     ctx = plant.CreateDefaultContext()
-    plant.SetPositions(ctx, atlas.q_nominal)
+    plant.SetPositions(ctx, rolled_about_sole(plant, model, atlas.q_nominal, "left", 0.0, yaw))
     p_WCm_flat = plant.CalcCenterOfMassPositionInWorld(ctx)
-    q = rolled_about_sole(plant, model, atlas.q_nominal, "left", np.radians(-10.0))
+    q = rolled_about_sole(plant, model, atlas.q_nominal, "left", np.radians(-10.0), yaw)
     plant.SetPositions(ctx, q)
     p_WCm_tipped = plant.CalcCenterOfMassPositionInWorld(ctx)
-    assert abs(p_WCm_tipped[1] - p_WCm_flat[1]) > 0.1  # the tip moves the CoM itself
+    assert np.linalg.norm(p_WCm_tipped[:2] - p_WCm_flat[:2]) > 0.1  # the tip moves the CoM
     dut, dctx = _make(atlas)
     _fix(dut, dctx, _at_rest(atlas, q), _hold(atlas), SupportMode.LEFT)
     d = _diag(dut.GetOutputPort("diagnostics").Eval(dctx))
@@ -216,6 +218,14 @@ def test_whole_body_qp_is_the_default_and_its_config_is_validated():
         load_scenario(data="controller: {whole_body_qp: {force_weight: 0.0}}")
     with pytest.raises(ScenarioError, match="whole_body_qp.com_kp must be finite"):
         load_scenario(data="controller: {whole_body_qp: {com_kp: .nan}}")
+    with pytest.raises(ScenarioError, match=r"whole_body_qp.cop_margin must be in \[0, 0.05\] m"):
+        load_scenario(data="controller: {whole_body_qp: {cop_margin: 0.07}}")
+    with pytest.raises(ScenarioError, match="cop_margin .* must not exceed safety.penalty_band"):
+        load_scenario(data="controller: {whole_body_qp: {cop_margin: 0.03}}")
+    # A wider penalty band admits it; so does a baseline controller (no QP).
+    load_scenario(data="{controller: {whole_body_qp: {cop_margin: 0.03}}, "
+                  "safety: {penalty_band_width: 0.03}}")  # fmt: skip
+    load_scenario(data="controller: {mode: computed_torque, whole_body_qp: {cop_margin: 0.03}}")
 
 
 def test_solve_period_holds_the_last_solution_between_solves(atlas):

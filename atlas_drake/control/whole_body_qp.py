@@ -34,11 +34,17 @@ Tasks (desired accelerations are PD laws, gains in ``WholeBodyQpConfig``):
 The commanded CoM, pelvis and torso orientations and the swing sole's pose come from
 the desired joint positions, so this controller needs no port beyond those of
 ``ComputedTorqueController``: forward kinematics of q_d with the pelvis at the origin,
-then the floating base placed so each stance sole is where it measures now,
-``X_WP_d = X_WS * X_PS_d^-1`` (as ``safety.SupportPolygonSafety`` predicts its CoM), the
-two anchors blended by the feet's load shares in double support. Their desired
+then the floating base placed so each stance sole is where it measures now, made level
+(``robot.model.level_pose``: its origin and heading, flat on the ground as the plan has
+it), ``X_WP_d = level(X_WS) * X_PS_d^-1`` (as ``safety.SupportPolygonSafety`` predicts
+its CoM), the two anchors blended by the feet's load shares in double support. A sole
+rolling onto its edge therefore does not tilt the references with it. Their desired
 velocities are the task Jacobians times the desired joint velocities v_d with the base
-velocity that keeps the anchor sole still.
+velocity that keeps the anchor sole still, at the measured configuration (for a tilted
+sole, the level reference's velocity turned by the tilt: an error of about tilt x speed,
+nothing while the soles are flat). The gait planner still places its postures on the
+measured soles (``kinematics.posture.place_on_sole``); with the soles flat, as in every
+walk measured, the two agree.
 
 Reduced form. v' enters only the acceleration tasks (a quadratic 1/2 v'^T H_v v' - g^T v')
 and the equalities ``C v' = d0 + D beta`` (C: the stance soles' Jacobians and the base

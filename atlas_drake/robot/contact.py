@@ -57,6 +57,8 @@ class SoleGeometry:
         from above).
         """
         hx, hy = 0.5 * self.length - inset, 0.5 * self.width - inset
+        if inset < 0.0:
+            raise ValueError(f"the inset must be >= 0 m, got {inset}")
         if hx <= 0.0 or hy <= 0.0:
             raise ValueError(f"an inset of {inset} m leaves no sole rectangle")
         return np.array([[-hx, -hy, 0.0], [hx, -hy, 0.0], [hx, hy, 0.0], [-hx, hy, 0.0]])

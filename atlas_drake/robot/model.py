@@ -226,12 +226,15 @@ def add_ground(plant: MultibodyPlant, static_friction: float, dynamic_friction: 
 
 def level_pose(X_WS: RigidTransform) -> RigidTransform:
     """X_WS with its z axis turned vertical: the same origin and heading (the yaw of its
-    x axis). A stance sole as the plan has it, flat on the ground: the controller's
-    references and the safety system's prediction anchor at it, so a sole that rolls onto
-    an edge does not tilt the commanded CoM with it (a 10 deg roll would move a CoM
-    anchored there 0.15 m)."""
-    x_W = X_WS.rotation().matrix()[:, 0]
-    yaw = math.atan2(x_W[1], x_W[0])
+    x axis; of its y axis when x is vertical). A stance sole as the plan has it, flat on
+    the ground: the controller's references and the safety system's prediction anchor at
+    it, so a sole that rolls onto an edge does not tilt the commanded CoM with it (a
+    10 deg roll would move a CoM anchored there 0.15 m)."""
+    R = X_WS.rotation().matrix()
+    if math.hypot(R[0, 0], R[1, 0]) > 1e-9:
+        yaw = math.atan2(R[1, 0], R[0, 0])  # the heading of the x axis
+    else:  # x vertical (a sole on its toe or heel): the heading of the y axis
+        yaw = math.atan2(-R[0, 1], R[1, 1])
     return RigidTransform(RotationMatrix.MakeZRotation(yaw), X_WS.translation())
 
 

@@ -82,7 +82,7 @@ class SupportPolygonSafety(LeafSystem):
        the two are blended by the feet's load shares (the controller's share rule: where
        the measured CoM lies on the segment from the right sole centre (0) to the left
        one (1)); for a proposal that keeps both soles where they are (a consistent closed
-       chain) the two predictions coincide.
+       chain) with both soles level, the two predictions coincide.
     3. Veto: the proposal is approved when its predicted margin is at least
        ``penalty_band_width``. Otherwise it is vetoed, *except* (to avoid a deadlock
        once the measured CoM is already in the band or outside) when the measured margin

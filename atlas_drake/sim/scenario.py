@@ -205,6 +205,13 @@ class Scenario:
             f"controller.whole_body_qp.solve_period ({solve:g} s) must be a whole multiple "
             f"of sensors.period ({period:g} s): each solve reads a fresh estimate",
         )
+        margin, band = self.controller.whole_body_qp.cop_margin, self.safety.penalty_band_width
+        check(
+            not qp or margin <= band,
+            f"controller.whole_body_qp.cop_margin ({margin:g} m) must not exceed "
+            f"safety.penalty_band_width ({band:g} m): the safety system would approve CoM "
+            "positions the QP cannot hold",
+        )
         return self
 
 
