@@ -3,6 +3,7 @@
 import pytest
 
 from atlas_drake import exams
+from atlas_drake.control.whole_body_qp import WRENCH_TOLERANCE
 from atlas_drake.sim.scenario import Scenario
 
 
@@ -49,7 +50,9 @@ def test_load_transfer_one_scripted_step():
     assert r["max_joint_error_deg"] < 2.0
     assert r["step_length_m"] == pytest.approx(Scenario().load_transfer.step_forward, abs=0.01)
     for side, foot in r["feet"].items():
-        assert foot["min_normal_force_n"] > 0.0, side
+        # Never pulls on the ground: an unloading sole's force reaches zero (-9e-8 N
+        # measured with the CoP margin), up to the solver's tolerance.
+        assert foot["min_normal_force_n"] >= -WRENCH_TOLERANCE[1], side
         assert foot["min_cop_margin_m"] >= -1e-3, side  # the held ticks above
 
 
