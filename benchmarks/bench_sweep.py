@@ -5,11 +5,19 @@ LocalCluster worker, then two; reports both wall times, their ratio
 (``speedup_2_over_1``, target >= 1.8 on a 2-core machine) and whether the two sweeps'
 results are identical (every row, wall times aside).
 
-Usage: ``python benchmarks/bench_sweep.py [--json] [--cases 8]``.
+The machine's own baseline, measured in the same run first: the plant alone
+(``bench_standing.plant_only``) simulating ``--baseline-time`` seconds in one process,
+then in two processes at once (released together by a barrier, after their imports).
+``machine_speedup_2_over_1`` = 2 x (one alone) / (the two together): what two
+processes of this kind of work gain on this machine at all, the ceiling of the sweep's
+speed-up; ``sweep_over_machine`` is the sweep's fraction of it.
+
+Usage: ``python benchmarks/bench_sweep.py [--json] [--cases 8] [--baseline-time 10]``.
 """
 
 import argparse
 import json
+import multiprocessing
 import sys
 import tempfile
 import time
@@ -24,11 +32,50 @@ from atlas_drake.sweep import run_sweep  # noqa: E402
 TIMES = ("wall_time_s",)
 
 
+def _plant_alone(barrier, results, duration: float) -> None:
+    """In a worker process: imports, waits for the others, then times the plant alone."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_standing import plant_only
+
+    from atlas_drake.sim.scenario import Scenario
+
+    barrier.wait()
+    start = time.perf_counter()
+    plant_only(Scenario(), duration)
+    results.put(time.perf_counter() - start)
+
+
+def machine_speedup(duration: float) -> dict:
+    """The plant alone for ``duration`` s in 1 process, then in 2 at once (module
+    docstring): wall seconds and 2 x one / two."""
+    context = multiprocessing.get_context("spawn")
+    walls = {}
+    for n in (1, 2):
+        barrier, results = context.Barrier(n), context.Queue()
+        procs = [
+            context.Process(target=_plant_alone, args=(barrier, results, duration))
+            for _ in range(n)
+        ]
+        for p in procs:
+            p.start()
+        times = [results.get() for _ in procs]
+        for p in procs:
+            p.join()
+        walls[n] = max(times)
+    return {
+        "plant_alone_1_process_s": round(walls[1], 2),
+        "plant_alone_2_processes_s": round(walls[2], 2),
+        "machine_speedup_2_over_1": round(2.0 * walls[1] / walls[2], 3),
+    }
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--cases", type=int, default=8)
+    parser.add_argument("--baseline-time", type=float, default=10.0)
     args = parser.parse_args()
+    machine = machine_speedup(args.baseline_time)
     with tempfile.TemporaryDirectory() as tmp:
         spec_path = Path(tmp) / "spec.yaml"
         seeds = list(range(args.cases))
@@ -45,6 +92,8 @@ def main() -> int:
         "wall_1_worker_s": round(walls[1], 2),
         "wall_2_workers_s": round(walls[2], 2),
         "speedup_2_over_1": round(walls[1] / walls[2], 3),
+        **machine,
+        "sweep_over_machine": round(walls[1] / walls[2] / machine["machine_speedup_2_over_1"], 3),
         "identical_results": results[1] == results[2],
         "successes": sum(r["success"] for r in results[1]),
     }
