@@ -48,6 +48,10 @@ from atlas_drake.sim.scenario import Scenario, ScenarioError, dump_scenario, loa
 from atlas_drake.sim.station import Station, build_station, make_simulator
 from atlas_drake.sim.walk_diagram import walk_targets
 
+#: The load-transfer exam judges a stance sole's CoP and friction ratio where it presses
+#: at least this hard [N].
+LOADED_SOLE_FORCE = 1.0
+
 #: The scripted move of the tracking exam: joint -> amplitude [deg] at 0.5 Hz.
 TRACKING_MOVE_DEG = {
     "back_bky": 4.0,  # torso pitch
@@ -197,10 +201,13 @@ def run_load_transfer(scenario: Scenario) -> dict:
     per_foot = {}
     for side in SIDES:
         stance = diag[:, col[f"{side}_in_stance"]] > 0.5
+        # A CoP and a friction ratio mean something where the sole presses: an unloading
+        # sole's (f_z -> 0) are ratios of vanishing numbers.
+        loaded = stance & (diag[:, col[f"{side}_f_z"]] >= LOADED_SOLE_FORCE)
         per_foot[side] = {
             "min_normal_force_n": float(diag[stance, col[f"{side}_f_z"]].min()),
-            "min_cop_margin_m": float(diag[stance, col[f"{side}_cop_margin"]].min()),
-            "max_friction_ratio": float(diag[stance, col[f"{side}_friction_ratio"]].max()),
+            "min_cop_margin_m": float(diag[loaded, col[f"{side}_cop_margin"]].min()),
+            "max_friction_ratio": float(diag[loaded, col[f"{side}_friction_ratio"]].max()),
         }
     soles = _sole_positions(station, x[[0, -1]])
     phase = status[:, 0]

@@ -53,7 +53,8 @@ def test_load_transfer_one_scripted_step():
         # Never pulls on the ground: an unloading sole's force reaches zero (-9e-8 N
         # measured with the CoP margin), up to the solver's tolerance.
         assert foot["min_normal_force_n"] >= -WRENCH_TOLERANCE[1], side
-        assert foot["min_cop_margin_m"] >= -1e-3, side  # the held ticks above
+        # Where it presses (>= exams.LOADED_SOLE_FORCE): the held ticks above.
+        assert foot["min_cop_margin_m"] >= -1e-3, side
 
 
 def test_run_push_standing_tells_survival_from_a_fall():
