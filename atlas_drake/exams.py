@@ -355,21 +355,24 @@ def run_push(scenario: Scenario, direction_deg: float, impulse: float, moment: s
     return result
 
 
-def push_directions(directions: int) -> list[float]:
+def push_directions(directions) -> list[float]:
     """The push directions of the exam [deg]: ``directions`` evenly spaced from 0
-    (forward) toward +y (left)."""
-    return [360.0 * i / directions for i in range(directions)]
+    (forward) toward +y (left), or, given a sequence of angles [deg], those."""
+    if isinstance(directions, int):
+        return [360.0 * i / directions for i in range(directions)]
+    return [float(d) for d in directions]
 
 
 def push_survival(
     scenario: Scenario,
     moment: str,
-    directions: int = 8,
+    directions: int | list = 8,
     start: float = 25.0,
     ceiling: float = 120.0,
     resolution: float = 2.5,
 ) -> dict:
-    """The largest impulse [N s] survived per direction (``run_push``), by bisection.
+    """The largest impulse [N s] survived per direction (``run_push``), by bisection;
+    ``directions``: a number evenly spaced, or the angles [deg] (``push_directions``).
 
     From ``start``: doubled while survived (up to ``ceiling``), halved while not (down
     to ``resolution``), then bisected to ``resolution``. Returns per direction the largest
@@ -397,9 +400,10 @@ def push_survival(
     return {"moment": moment, "directions": out, "min_survived_n_s": min(survived)}
 
 
-def push_check(scenario: Scenario, moment: str, impulse: float, directions: int = 8) -> dict:
-    """One push of ``impulse`` [N s] in each of ``directions`` horizontal directions at
-    ``moment`` (``run_push``): whether each was survived, and whether all were."""
+def push_check(scenario: Scenario, moment: str, impulse: float, directions: int | list = 8) -> dict:
+    """One push of ``impulse`` [N s] in each of ``directions`` horizontal directions
+    (``push_directions``) at ``moment`` (``run_push``): whether each was survived, and
+    whether all were."""
     out = {f"{deg:g}": run_push(scenario, deg, impulse, moment)["survived"]
            for deg in push_directions(directions)}  # fmt: skip
     return {"moment": moment, "impulse_n_s": impulse, "survived": out,
@@ -443,6 +447,13 @@ def main(argv=None) -> int:
         help="push: instead of bisecting, one push of this impulse [N s] in each direction "
         "(one value, or one per moment)",
     )
+    parser.add_argument(
+        "--directions",
+        type=float,
+        nargs="+",
+        metavar="DEG",
+        help="push: only these directions [deg, 0 forward, 90 left] (default: 8 evenly spaced)",
+    )
     parser.add_argument("--plot", metavar="FILE", help="push: the polar plot (png, pdf, svg)")
     args = parser.parse_args(argv)
     try:
@@ -471,6 +482,10 @@ def main(argv=None) -> int:
     if args.plot is not None and args.check is not None:
         print("error: --plot draws the bisection; --check has nothing to draw", file=sys.stderr)
         return 2
+    if args.plot is not None and args.directions is not None:
+        print("error: --plot draws all 8 directions; drop --directions", file=sys.stderr)
+        return 2
+    directions = 8 if args.directions is None else args.directions
     out = {}
     if "stand" in chosen:
         out["stand"] = run_stand(scenario)
@@ -481,10 +496,11 @@ def main(argv=None) -> int:
     if "push" in chosen and args.check is not None:
         impulses = args.check * len(moments) if len(args.check) == 1 else args.check
         out["push_check"] = {
-            m: push_check(scenario, m, j) for m, j in zip(moments, impulses, strict=True)
+            m: push_check(scenario, m, j, directions)
+            for m, j in zip(moments, impulses, strict=True)
         }
     elif "push" in chosen:
-        out["push"] = {m: push_survival(scenario, m) for m in moments}
+        out["push"] = {m: push_survival(scenario, m, directions) for m in moments}
     print(json.dumps(out, indent=None if args.json else 2))
     if "push" in out and args.plot:
         push_exam_polar(out["push"]).savefig(args.plot, dpi=110)

@@ -1,5 +1,7 @@
 """Closed-loop simulations of the controller: stand, track a scripted move, one step."""
 
+import json
+
 import pytest
 
 from atlas_drake import exams
@@ -75,6 +77,7 @@ def test_run_push_standing_tells_survival_from_a_fall():
         (["push", "--plot", "polar.gif"], "--plot must end in"),
         (["push", "--plot", "no/such/folder/polar.png"], "--plot: no folder"),
         (["push", "--check", "30", "--plot", "polar.png"], "--check has nothing to draw"),
+        (["push", "--directions", "90", "--plot", "polar.png"], "drop --directions"),
     ],
 )
 def test_push_exam_bad_options_are_one_line_errors(argv, message, capsys):
@@ -92,3 +95,22 @@ def test_push_exam_polar_draws_one_closed_curve_per_moment():
     assert ax.name == "polar" and len(ax.lines) == 2
     r = ax.lines[0].get_ydata()
     assert len(r) == 9 and r[0] == r[-1] == 10.0 and r[3] == 13.0
+
+
+def test_push_exam_bisects_only_the_chosen_directions(monkeypatch, capsys):
+    """``--directions``: the bisection pushes in those angles only (a fake run_push that
+    survives up to 30 N s to the left and 50 N s elsewhere)."""
+    pushed = []
+
+    def fake_run_push(scenario, deg, impulse, moment):
+        pushed.append(deg)
+        return {"survived": impulse <= (30.0 if deg == 90.0 else 50.0)}
+
+    monkeypatch.setattr(exams, "run_push", fake_run_push)
+    assert exams.main(["push", "--moments", "single", "--directions", "90", "270", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)["push"]["single"]
+    assert set(pushed) == {90.0, 270.0}
+    assert list(out["directions"]) == ["90", "270"]
+    assert out["directions"]["90"]["survived_n_s"] <= 30.0 < out["directions"]["90"]["fell_n_s"]
+    assert out["min_survived_n_s"] == out["directions"]["90"]["survived_n_s"]
+    assert exams.push_directions(4) == [0.0, 90.0, 180.0, 270.0]
