@@ -62,6 +62,7 @@ from atlas_drake.planning.footsteps import FootstepPlan, midpoint, plan_footstep
 from atlas_drake.planning.plan import GaitPhase, Plan
 from atlas_drake.planning.robot_view import RobotView
 from atlas_drake.robot.contact import SupportMode, other_side, single_support, touched_down
+from atlas_drake.robot.model import yaw_of
 from atlas_drake.safety import polygon
 from atlas_drake.safety.config import SafetyConfig
 
@@ -122,7 +123,7 @@ class GaitCycle:
         or to ``goal`` (raises FootstepError when no plan is within the limits)."""
         cfg = self._config
         poses = {
-            s: (X.translation()[0], X.translation()[1], _yaw(X))
+            s: (X.translation()[0], X.translation()[1], yaw_of(X))
             for s, X in self._view.sole_poses().items()
         }
         if cfg.goal is None:
@@ -146,7 +147,7 @@ class GaitCycle:
             "support_mode": int(plan.mode),
         }
         for side, X in soles.items():
-            entry[side] = [float(X.translation()[0]), float(X.translation()[1]), _yaw(X)]
+            entry[side] = [float(X.translation()[0]), float(X.translation()[1]), yaw_of(X)]
         plan.phase_log = (*plan.phase_log, entry)
 
     def stop(self, plan: Plan, t: float, message: str) -> None:
@@ -351,7 +352,7 @@ class GaitCycle:
                 "landing_xy": [float(land[0]), float(land[1])],
                 "stance_xy": [float(base[0]), float(base[1])],
                 "swing_start_time": plan.phase_start,
-                "landing_yaw": _yaw(soles[swing]),
+                "landing_yaw": yaw_of(soles[swing]),
                 "planned": list(footsteps.steps[plan.steps_completed - 1].pose),
             }
             plan.steps_log = (*plan.steps_log, step)
@@ -363,9 +364,3 @@ class GaitCycle:
         side = stance[-1]
         X_WS = self._view.sole_poses((side,))[side]
         return place_on_sole(self._solver, q, side, X_WS)
-
-
-def _yaw(X) -> float:
-    """Yaw of a pose's rotation about the world z [rad]."""
-    R = X.rotation().matrix()
-    return float(np.arctan2(R[1, 0], R[0, 0]))

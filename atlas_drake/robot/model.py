@@ -224,18 +224,22 @@ def add_ground(plant: MultibodyPlant, static_friction: float, dynamic_friction: 
     )
 
 
-def level_pose(X_WS: RigidTransform) -> RigidTransform:
-    """X_WS with its z axis turned vertical: the same origin and heading (the yaw of its
-    x axis; of its y axis when x is vertical). A stance sole as the plan has it, flat on
-    the ground: the controller's references and the safety system's prediction anchor at
-    it, so a sole that rolls onto an edge does not tilt the commanded CoM with it (a
-    10 deg roll would move a CoM anchored there 0.15 m)."""
-    R = X_WS.rotation().matrix()
+def yaw_of(X_WF: RigidTransform) -> float:
+    """The yaw [rad] of a frame's x axis about the world z (of its y axis when x is
+    vertical, a sole on its toe or heel)."""
+    R = X_WF.rotation().matrix()
     if math.hypot(R[0, 0], R[1, 0]) > 1e-9:
-        yaw = math.atan2(R[1, 0], R[0, 0])  # the heading of the x axis
-    else:  # x vertical (a sole on its toe or heel): the heading of the y axis
-        yaw = math.atan2(-R[0, 1], R[1, 1])
-    return RigidTransform(RotationMatrix.MakeZRotation(yaw), X_WS.translation())
+        return math.atan2(R[1, 0], R[0, 0])
+    return math.atan2(-R[0, 1], R[1, 1])
+
+
+def level_pose(X_WS: RigidTransform) -> RigidTransform:
+    """X_WS with its z axis turned vertical: the same origin and heading (``yaw_of``).
+    A stance sole as the plan has it, flat on the ground: the controller's references and
+    the safety system's prediction anchor at it, so a sole that rolls onto an edge does
+    not tilt the commanded CoM with it (a 10 deg roll would move a CoM anchored there
+    0.15 m)."""
+    return RigidTransform(RotationMatrix.MakeZRotation(yaw_of(X_WS)), X_WS.translation())
 
 
 def sole_contact_points_F(side: str) -> np.ndarray:
