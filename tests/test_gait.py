@@ -19,9 +19,11 @@ S = {n: i for i, n in enumerate(SAFETY_STATUS_NAMES)}
 class Harness:
     """The planner alone in a Simulator with fixed (and changeable) inputs."""
 
-    def __init__(self, atlas, seed=0, action_map="com_jacobian", pretrain=False):
+    def __init__(self, atlas, seed=0, action_map="com_jacobian", pretrain=False, **gait):
         sc = Scenario()
         sc.gait.action_map = action_map
+        for name, value in gait.items():
+            setattr(sc.gait, name, value)
         self.atlas, self.scenario = atlas, sc
         agents, _ = make_agents(np.random.SeedSequence(seed), pretrain=pretrain)
         self.dut = GaitPlanner(
@@ -186,6 +188,40 @@ def test_veto_undoes_the_move_and_punishes(atlas):
     # Each increment is undone on the next tick, so the commanded CoM stays put.
     assert np.linalg.norm(com_after - com_before) < 1.5 * h.scenario.gait.com_increment
     assert h.dut.agents(h.ctx)["double"].weights[4] < 0.0  # the punishment feature learned
+
+
+@pytest.mark.parametrize("action_map", ["com_jacobian", "thesis"])
+@pytest.mark.parametrize("max_reclose_step, moves", [(0.15, True), (0.02, False)])
+def test_a_settled_sole_is_reclosed_by_the_next_increment(
+    atlas, action_map, max_reclose_step, moves
+):
+    """A stance sole that settles away from the commanded posture (here pitched 3.4 deg
+    by the left ankle, as a landed foot settles under a payload) takes more than
+    ``max_joint_step`` to re-close: the next increment re-closes the chain and the shift
+    goes on; with re-closing bounded below that, every increment is refused."""
+    h = Harness(atlas, action_map=action_map, max_reclose_step=max_reclose_step)
+    h.sim.AdvanceTo(0.7)
+    assert h.phase() == GaitPhase.SHIFT
+    q = h.plan().q_cmd.copy()
+    q[atlas.model.q_index[atlas.model.index("l_leg_aky")]] += 0.06
+    h.set_state(q)
+    before = h.status_out().copy()
+    h.sim.AdvanceTo(h.ctx.get_time() + 0.3)
+    after = h.status_out()
+    com = [P["commanded_com_x"], P["commanded_com_y"]]
+    shift = np.linalg.norm(after[com] - before[com])
+    refused = after[P["penalties"]] - before[P["penalties"]]
+    if moves:
+        assert shift > 10 * h.scenario.gait.com_increment and refused <= 2
+        # The commanded left sole is where the (settled) measured one is.
+        ctx = atlas.plant.CreateDefaultContext()
+        soles = {}
+        for name, positions in (("commanded", h.plan().q_cmd), ("measured", q)):
+            atlas.plant.SetPositions(ctx, positions)
+            soles[name] = sole_poses(atlas.plant, ctx, atlas.model)["left"].translation()
+        assert np.linalg.norm(soles["commanded"] - soles["measured"]) < 1e-3
+    else:
+        assert shift < 1e-9 and refused >= 25
 
 
 def test_fall_stops_the_planner(atlas):

@@ -50,7 +50,9 @@ class ComDriver:
         model = view.model
         self._knees = np.array([model.index(f"{p}_leg_kny") for p in ("l", "r")])
         # The joints the action maps move (legs and back), whose limits an action checks.
-        self._moved = np.concatenate([model.leg("left"), model.leg("right"), model.groups["back"]])
+        self._leg_and_back = np.concatenate(
+            [model.leg("left"), model.leg("right"), model.groups["back"]]
+        )
 
     # -- episodes --------------------------------------------------------------
     @staticmethod
@@ -97,23 +99,13 @@ class ComDriver:
             elif status.in_penalty > 0.5 and not macro.reverse:
                 punished = True
             elif macro.ticks_left > 0 and not self.in_goal(plan, plan.q_cmd):
-                view = self._view
-                try:
-                    q_new = self._map.apply(
-                        plan.q_cmd,
-                        macro.action,
-                        stance,
-                        view.measured,
-                        view.plant,
-                        view.model,
-                        self._increment(stance),
-                        plan.heading,
-                        pelvis_rotation(plan.pelvis_yaw),
-                    )
-                except PostureError:  # no posture does it: refused like a joint limit
-                    q_new = None
+                q_new = self._moved(plan, macro.action, stance, self._increment(stance))
                 if q_new is not None and self._reachable(
-                    q_new, plan.q_cmd, stance, self._increment(stance)
+                    q_new,
+                    plan.q_cmd,
+                    stance,
+                    self._increment(stance),
+                    lambda: self._moved(plan, macro.action, stance, 0.0),
                 ):
                     macro.q_last_approved, plan.q_cmd = plan.q_cmd, q_new
                     macro.ticks_left -= 1
@@ -167,21 +159,45 @@ class ComDriver:
         plan.action = int(action)
         plan.episode_steps += int(not reverse)
 
+    def _moved(self, plan: Plan, action: int, stance, increment: float):
+        """The commanded positions moved by one increment [m] of ``action`` (the action
+        map's step, which also closes the chain onto the stance soles where they measure
+        now); None when no posture does it (refused like a joint limit)."""
+        view = self._view
+        try:
+            return self._map.apply(
+                plan.q_cmd,
+                action,
+                stance,
+                view.measured,
+                view.plant,
+                view.model,
+                increment,
+                plan.heading,
+                pelvis_rotation(plan.pelvis_yaw),
+            )
+        except PostureError:
+            return None
+
     def _increment(self, stance) -> float:
         """CoM displacement of one tick of an action [m]."""
         cfg = self._config
         return cfg.com_increment if len(stance) == 2 else cfg.single_com_increment
 
-    def _reachable(self, q_new: np.ndarray, q_old: np.ndarray, stance, increment: float) -> bool:
+    def _reachable(
+        self, q_new: np.ndarray, q_old: np.ndarray, stance, increment: float, reclose
+    ) -> bool:
         """Whether one increment of an action is a sound move: within the joint limits,
         knees bent by ``min_knee_bend``, every joint moved by less than
-        ``max_joint_step``, the commanded CoM moved by ``min_com_step_ratio`` to
-        ``max_com_step_ratio`` increments (not stuck at a limit, no IK jump), and the
-        stance soles within ``sole_drift_tolerance`` of where they measure."""
-        view, cfg, moved = self._view, self._config, self._moved
+        ``max_joint_step`` (``_sound_joint_step``), the commanded CoM moved by
+        ``min_com_step_ratio`` to ``max_com_step_ratio`` increments (not stuck at a
+        limit, no IK jump), and the stance soles within ``sole_drift_tolerance`` of
+        where they measure. ``reclose()``: q_old closed onto the measured soles (the
+        action with no displacement), or None."""
+        view, cfg, moved = self._view, self._config, self._leg_and_back
         model = view.model
         joints = q_new[model.q_index]
-        if np.max(np.abs(joints - q_old[model.q_index])) > cfg.max_joint_step:
+        if not self._sound_joint_step(q_new, q_old, reclose):
             return False
         shift = np.linalg.norm(view.commanded_com(q_new)[:2] - view.commanded_com(q_old)[:2])
         if not cfg.min_com_step_ratio * increment <= shift <= cfg.max_com_step_ratio * increment:
@@ -198,6 +214,28 @@ class ComDriver:
             np.linalg.norm(commanded[s].translation() - measured[s].translation())
             < cfg.sole_drift_tolerance
             for s in stance
+        )
+
+    def _sound_joint_step(self, q_new: np.ndarray, q_old: np.ndarray, reclose) -> bool:
+        """Whether no joint target moved by more than ``max_joint_step`` in the increment.
+
+        The action's one-step IK also closes the commanded chain onto the soles where
+        they measure now. After a touch-down a landed sole settles away from where the
+        re-anchored posture was solved for, so the first increment of the shift can carry
+        a re-closing. Under a 20 kg payload this measured 2.6 mm and 1.4 deg at the left
+        sole, which took 0.057 rad of hip pitch, and every increment was refused. When the
+        plain test fails, the two parts are judged apart. The increment is judged against
+        q_old re-closed (``reclose()``). The re-closing itself is judged against
+        ``max_reclose_step``.
+        """
+        qi, cfg = self._view.model.q_index, self._config
+        if np.max(np.abs(q_new[qi] - q_old[qi])) <= cfg.max_joint_step:
+            return True
+        q_closed = reclose()
+        return (
+            q_closed is not None
+            and np.max(np.abs(q_closed[qi] - q_old[qi])) <= cfg.max_reclose_step
+            and np.max(np.abs(q_new[qi] - q_closed[qi])) <= cfg.max_joint_step
         )
 
     def _agent_state(self, plan: Plan, stance) -> int:

@@ -105,6 +105,9 @@ class GaitConfig:
     min_knee_bend: float = 0.2  # an action that would straighten a knee more is refused [rad]
     # The checks of one increment of an action (``planning.com_driver``):
     max_joint_step: float = 0.05  # largest change of any joint target in one increment [rad]
+    # Largest joint change that re-closes the commanded chain onto the stance soles where
+    # they measure, in the same tick as an increment (a settled landed sole) [rad]:
+    max_reclose_step: float = 0.15
     # The commanded CoM must move by this many increments, at least (else a joint limit
     # or a singular posture stalls it) and at most (else the posture solver jumped) [-]:
     min_com_step_ratio: float = 0.2
@@ -145,6 +148,7 @@ class GaitConfig:
         "reanchor_duration": positive(10.0, "s"),
         "min_knee_bend": Range(0.0, 2.0, "rad"),
         "max_joint_step": positive(1.0, "rad"),
+        "max_reclose_step": positive(1.0, "rad"),
         "min_com_step_ratio": Range(0.0, 1.0),
         "max_com_step_ratio": Range(1.0, 100.0),
         "sole_drift_tolerance": positive(0.05, "m"),
