@@ -23,7 +23,9 @@ class Harness:
         sc = Scenario()
         sc.gait.action_map = action_map
         for name, value in gait.items():
+            assert hasattr(sc.gait, name), name
             setattr(sc.gait, name, value)
+        sc.gait.validate()
         self.atlas, self.scenario = atlas, sc
         agents, _ = make_agents(np.random.SeedSequence(seed), pretrain=pretrain)
         self.dut = GaitPlanner(
@@ -191,19 +193,27 @@ def test_veto_undoes_the_move_and_punishes(atlas):
 
 
 @pytest.mark.parametrize("action_map", ["com_jacobian", "thesis"])
-@pytest.mark.parametrize("max_reclose_step, moves", [(0.15, True), (0.02, False)])
-def test_a_settled_sole_is_reclosed_by_the_next_increment(
-    atlas, action_map, max_reclose_step, moves
-):
+@pytest.mark.parametrize("ankle", ["l_leg_aky", "r_leg_aky"])
+@pytest.mark.parametrize(
+    "bounds, moves",
+    [
+        ({}, True),
+        ({"max_reclose_step": 0.04}, False),  # the re-closing takes about 0.06 rad
+        ({"max_reclose_drift": 0.001}, False),  # the settled sole is about 5 mm off
+        ({"max_joint_step": 1e-4}, False),  # the increment itself takes more than this
+    ],
+)
+def test_a_settled_sole_is_reclosed_by_the_next_increment(atlas, action_map, ankle, bounds, moves):
     """A stance sole that settles away from the commanded posture (here pitched 3.4 deg
-    by the left ankle, as a landed foot settles under a payload) takes more than
+    by its ankle, as a landed foot settles under a payload) takes more than
     ``max_joint_step`` to re-close: the next increment re-closes the chain and the shift
-    goes on; with re-closing bounded below that, every increment is refused."""
-    h = Harness(atlas, action_map=action_map, max_reclose_step=max_reclose_step)
+    goes on; with the re-closing bounded below what it takes, every increment is refused
+    (about 30 planner ticks in 0.3 s)."""
+    h = Harness(atlas, action_map=action_map, **{"max_joint_step": 0.04, **bounds})
     h.sim.AdvanceTo(0.7)
     assert h.phase() == GaitPhase.SHIFT
     q = h.plan().q_cmd.copy()
-    q[atlas.model.q_index[atlas.model.index("l_leg_aky")]] += 0.06
+    q[atlas.model.q_index[atlas.model.index(ankle)]] += 0.06
     h.set_state(q)
     before = h.status_out().copy()
     h.sim.AdvanceTo(h.ctx.get_time() + 0.3)
@@ -212,14 +222,20 @@ def test_a_settled_sole_is_reclosed_by_the_next_increment(
     shift = np.linalg.norm(after[com] - before[com])
     refused = after[P["penalties"]] - before[P["penalties"]]
     if moves:
-        assert shift > 10 * h.scenario.gait.com_increment and refused <= 2
-        # The commanded left sole is where the (settled) measured one is.
+        assert refused <= 2
+        # The commanded soles are where the (settled) measured ones are.
         ctx = atlas.plant.CreateDefaultContext()
         soles = {}
         for name, positions in (("commanded", h.plan().q_cmd), ("measured", q)):
             atlas.plant.SetPositions(ctx, positions)
-            soles[name] = sole_poses(atlas.plant, ctx, atlas.model)["left"].translation()
-        assert np.linalg.norm(soles["commanded"] - soles["measured"]) < 1e-3
+            soles[name] = sole_poses(atlas.plant, ctx, atlas.model)
+        for side in ("left", "right"):
+            X_C, X_M = soles["commanded"][side], soles["measured"][side]
+            assert np.linalg.norm(X_C.translation() - X_M.translation()) < 1e-3
+            angle = X_C.rotation().inverse().multiply(X_M.rotation()).ToAngleAxis().angle()
+            assert angle < np.radians(0.2)
+        if action_map == "com_jacobian":  # the thesis map's re-closing moves the CoM too
+            assert shift > 10 * h.scenario.gait.com_increment
     else:
         assert shift < 1e-9 and refused >= 25
 

@@ -188,18 +188,21 @@ class ComDriver:
         self, q_new: np.ndarray, q_old: np.ndarray, stance, increment: float, reclose
     ) -> bool:
         """Whether one increment of an action is a sound move: within the joint limits,
-        knees bent by ``min_knee_bend``, every joint moved by less than
-        ``max_joint_step`` (``_sound_joint_step``), the commanded CoM moved by
-        ``min_com_step_ratio`` to ``max_com_step_ratio`` increments (not stuck at a
-        limit, no IK jump), and the stance soles within ``sole_drift_tolerance`` of
-        where they measure. ``reclose()``: q_old closed onto the measured soles (the
-        action with no displacement), or None."""
+        knees bent by ``min_knee_bend``, no joint moved by more than ``max_joint_step``,
+        the commanded CoM moved by ``min_com_step_ratio`` to ``max_com_step_ratio``
+        increments (not stuck at a limit, no IK jump), and the stance soles within
+        ``sole_drift_tolerance`` of where they measure.
+
+        The joint and CoM moves are judged from ``_increment_origin``: q_old, or q_old
+        re-closed onto the measured soles (``reclose()``: the action with no
+        displacement, or None)."""
         view, cfg, moved = self._view, self._config, self._leg_and_back
         model = view.model
         joints = q_new[model.q_index]
-        if not self._sound_joint_step(q_new, q_old, reclose):
+        q_from = self._increment_origin(q_new, q_old, stance, reclose)
+        if q_from is None:
             return False
-        shift = np.linalg.norm(view.commanded_com(q_new)[:2] - view.commanded_com(q_old)[:2])
+        shift = np.linalg.norm(view.commanded_com(q_new)[:2] - view.commanded_com(q_from)[:2])
         if not cfg.min_com_step_ratio * increment <= shift <= cfg.max_com_step_ratio * increment:
             return False
         if np.any(joints[moved] < model.position_lower[moved]) or np.any(
@@ -208,34 +211,46 @@ class ComDriver:
             return False
         if np.any(joints[self._knees] < cfg.min_knee_bend):
             return False
-        commanded = view.commanded_sole_poses(q_new, stance)
-        measured = view.sole_poses(stance)
-        return all(
-            np.linalg.norm(commanded[s].translation() - measured[s].translation())
-            < cfg.sole_drift_tolerance
-            for s in stance
-        )
+        return self._sole_drift(q_new, stance) < cfg.sole_drift_tolerance
 
-    def _sound_joint_step(self, q_new: np.ndarray, q_old: np.ndarray, reclose) -> bool:
-        """Whether no joint target moved by more than ``max_joint_step`` in the increment.
+    def _increment_origin(self, q_new: np.ndarray, q_old: np.ndarray, stance, reclose):
+        """The posture the increment is judged from, or None when no sound one exists.
 
-        The action's one-step IK also closes the commanded chain onto the soles where
-        they measure now. After a touch-down a landed sole settles away from where the
-        re-anchored posture was solved for, so the first increment of the shift can carry
-        a re-closing. Under a 20 kg payload this measured 2.6 mm and 1.4 deg at the left
-        sole, which took 0.057 rad of hip pitch, and every increment was refused. When the
-        plain test fails, the two parts are judged apart. The increment is judged against
-        q_old re-closed (``reclose()``). The re-closing itself is judged against
-        ``max_reclose_step``.
+        The action's one-step IK also closes the commanded chain onto the stance soles
+        where they measure now. After a touch-down a landed sole settles away from
+        where the re-anchored posture was solved for, so an increment can carry a
+        re-closing larger than ``max_joint_step``. When q_new is within
+        ``max_joint_step`` of q_old, the origin is q_old (the plain test). Otherwise it is
+        q_old re-closed, provided q_old's soles were within ``max_reclose_drift`` of
+        where they measure and the re-closing moved no joint by more than
+        ``max_reclose_step``; q_new must then be within ``max_joint_step`` of it.
+
+        The re-closing is the action map's own. ``com_jacobian`` moves the legs and
+        keeps the CoM and the pelvis. ``thesis`` moves the base onto the right (or the
+        stance) sole, so the commanded CoM moves with it, and closes the left leg; it
+        also clips the joints into its limit margins.
         """
         qi, cfg = self._view.model.q_index, self._config
         if np.max(np.abs(q_new[qi] - q_old[qi])) <= cfg.max_joint_step:
-            return True
+            return q_old
+        if self._sole_drift(q_old, stance) > cfg.max_reclose_drift:
+            return None
         q_closed = reclose()
-        return (
-            q_closed is not None
-            and np.max(np.abs(q_closed[qi] - q_old[qi])) <= cfg.max_reclose_step
-            and np.max(np.abs(q_new[qi] - q_closed[qi])) <= cfg.max_joint_step
+        if (
+            q_closed is None
+            or np.max(np.abs(q_closed[qi] - q_old[qi])) > cfg.max_reclose_step
+            or np.max(np.abs(q_new[qi] - q_closed[qi])) > cfg.max_joint_step
+        ):
+            return None
+        return q_closed
+
+    def _sole_drift(self, q: np.ndarray, stance) -> float:
+        """The largest distance of a commanded stance sole's origin (of q) from where it
+        measures [m]."""
+        view = self._view
+        commanded, measured = view.commanded_sole_poses(q, stance), view.sole_poses(stance)
+        return max(
+            np.linalg.norm(commanded[s].translation() - measured[s].translation()) for s in stance
         )
 
     def _agent_state(self, plan: Plan, stance) -> int:

@@ -105,8 +105,10 @@ class GaitConfig:
     min_knee_bend: float = 0.2  # an action that would straighten a knee more is refused [rad]
     # The checks of one increment of an action (``planning.com_driver``):
     max_joint_step: float = 0.05  # largest change of any joint target in one increment [rad]
-    # Largest joint change that re-closes the commanded chain onto the stance soles where
-    # they measure, in the same tick as an increment (a settled landed sole) [rad]:
+    # An increment may also re-close the commanded chain onto stance soles that settled
+    # (``planning.com_driver``): soles off by at most this much [m], by joint changes of
+    # at most this much [rad] (at least ``max_joint_step``):
+    max_reclose_drift: float = 0.01
     max_reclose_step: float = 0.15
     # The commanded CoM must move by this many increments, at least (else a joint limit
     # or a singular posture stalls it) and at most (else the posture solver jumped) [-]:
@@ -148,6 +150,7 @@ class GaitConfig:
         "reanchor_duration": positive(10.0, "s"),
         "min_knee_bend": Range(0.0, 2.0, "rad"),
         "max_joint_step": positive(1.0, "rad"),
+        "max_reclose_drift": positive(0.1, "m"),
         "max_reclose_step": positive(1.0, "rad"),
         "min_com_step_ratio": Range(0.0, 1.0),
         "max_com_step_ratio": Range(1.0, 100.0),
@@ -166,6 +169,10 @@ class GaitConfig:
         check_ranges(section, self)
         self.swing.validate(f"{section}.swing")
         self.footsteps.validate(f"{section}.footsteps")
+        check(
+            self.max_reclose_step >= self.max_joint_step,
+            f"{section}.max_reclose_step must be at least {section}.max_joint_step",
+        )
         if self.goal is not None:
             check_ranges(f"{section}.goal", self.goal)
         return self
