@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from atlas_drake.robot import model as robot
+from atlas_drake.robot.contact import touchdown_threshold, touched_down
 
 
 def test_groups_cover_all_joints_once(atlas):
@@ -89,3 +90,12 @@ def test_level_pose_keeps_origin_and_heading_and_turns_z_vertical():
     np.testing.assert_allclose(y_L, X_up.rotation().matrix()[:, 1], atol=1e-9)
     # A level pose is its own level pose.
     np.testing.assert_allclose(robot.level_pose(L).GetAsMatrix4(), L.GetAsMatrix4(), atol=1e-12)
+
+
+def test_touchdown_threshold_is_ten_sigma_of_the_force_noise_or_the_configured_one():
+    assert touchdown_threshold(5.0, 0.0) == 5.0
+    assert touchdown_threshold(5.0, 0.5) == 5.0  # the default noise: exactly 10 sigma
+    assert touchdown_threshold(5.0, 1.5) == pytest.approx(15.0)
+    assert touched_down(15.0, touchdown_threshold(5.0, 1.5), lowering=True)
+    assert not touched_down(14.9, touchdown_threshold(5.0, 1.5), lowering=True)
+    assert not touched_down(100.0, 5.0, lowering=False)

@@ -235,3 +235,19 @@ def test_the_ankle_sensors_read_the_ground_wrench_of_a_standing_robot():
         for i, side in enumerate(SIDES):
             assert truth[side][5] > 300.0  # standing on it
             np.testing.assert_allclose(read[6 * i : 6 * i + 6], truth[side], atol=0.1)
+
+
+@pytest.mark.parametrize(
+    "text, sigma",
+    [("{}", 0.5), ("sensors: {noise_scale: 3}", 1.5), ("sensors: {mode: perfect}", 0.0)],
+)
+def test_the_walk_sets_the_touchdown_threshold_from_the_force_noise(text, sigma):
+    """The planner of a walk confirms touch-down at ten sigma of the F/T normal-force
+    noise, or the configured 5 N where that is more."""
+    from atlas_drake.sim.walk_diagram import walk_targets
+
+    scenario = load_scenario(data=text)
+    assert scenario.sensors.normal_force_noise() == pytest.approx(sigma)
+    station = build_station(scenario, walk_targets({}, np.random.default_rng(0)))
+    planner = station.targets.GetSubsystemByName("planner")
+    assert planner.touchdown_force == pytest.approx(max(5.0, 10.0 * sigma))

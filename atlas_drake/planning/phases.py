@@ -17,7 +17,9 @@ Phases (``GaitPhase``), one tick per ``GaitConfig.planner_period``:
    solved for it each tick); whenever the commanded CoM
    leaves the stance sole's goal region (the swing leg's mass moves it) agent
    ``single_left`` / ``single_right`` acts to bring it back. Touch-down is confirmed by
-   the swing foot's contact force. Recovery (``GaitConfig.recovery``): when the
+   the swing foot's contact force (``swing.touchdown_force``, or ten standard deviations
+   of the force readings' noise where that is more: ``robot.contact.touchdown_threshold``).
+   Recovery (``GaitConfig.recovery``): when the
    measured capture point comes within ``put_down_margin`` of the stance sole's edge
    (a push), the swing is given up: the foot is put straight down where it is
    (``put_down_duration``, then the probe), touch-down is re-anchored as below, and
@@ -61,7 +63,13 @@ from atlas_drake.planning.config import GaitConfig
 from atlas_drake.planning.footsteps import FootstepPlan, midpoint, plan_footsteps, straight_plan
 from atlas_drake.planning.plan import GaitPhase, Plan
 from atlas_drake.planning.robot_view import RobotView
-from atlas_drake.robot.contact import SupportMode, other_side, single_support, touched_down
+from atlas_drake.robot.contact import (
+    SupportMode,
+    other_side,
+    single_support,
+    touchdown_threshold,
+    touched_down,
+)
 from atlas_drake.robot.model import yaw_of
 from atlas_drake.safety import polygon
 from atlas_drake.safety.config import SafetyConfig
@@ -81,9 +89,13 @@ class GaitCycle:
         safety: SafetyConfig,
         q_nominal: np.ndarray,
         pelvis_z: float,
+        force_noise: float = 0.0,
     ):
         self._view, self._solver, self._driver = view, solver, driver
         self._config, self._safety = config, safety
+        # The swing foot's force that confirms touch-down [N] (``force_noise``: the
+        # standard deviation of the force readings [N]).
+        self.touchdown_force = touchdown_threshold(config.swing.touchdown_force, force_noise)
         self._q_nominal = np.array(q_nominal)
         self._pelvis_z = pelvis_z
         self._back = view.model.groups["back"]
@@ -265,7 +277,7 @@ class GaitCycle:
             if self._driver.drive(plan, status, (stance,), agents, rng):
                 self._driver.end_episode(plan, t, reached=True)
                 plan.agent = None
-        if touched_down(plan.swing_force, cfg.swing.touchdown_force, plan.put_down or landing):
+        if touched_down(plan.swing_force, self.touchdown_force, plan.put_down or landing):
             if plan.agent is not None:
                 self._driver.end_episode(plan, t, reached=False)
             self._touchdown(plan, t)

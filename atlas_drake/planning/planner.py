@@ -95,6 +95,9 @@ class GaitPlanner(LeafSystem):
 
     ``agents`` and ``rng`` are the initial value of the learners' state (deep-copied
     into each new context); ``set_learners`` replaces them in one context.
+    ``force_noise``: the standard deviation of the ``foot_normal_forces`` readings [N];
+    touch-down needs at least ``robot.contact.TOUCHDOWN_NOISE_SIGMAS`` of it
+    (``robot.contact.touchdown_threshold``).
     """
 
     def __init__(
@@ -106,6 +109,7 @@ class GaitPlanner(LeafSystem):
         safety_config: SafetyConfig,
         agents: dict,
         rng: np.random.Generator,
+        force_noise: float = 0.0,
     ):
         super().__init__()
         self._plant, self._model, self._config = plant, model, config
@@ -117,7 +121,7 @@ class GaitPlanner(LeafSystem):
         )
         self._driver = ComDriver(view, action_map, config, safety_config)
         self._cycle = GaitCycle(
-            view, solver, self._driver, config, safety_config, q_nominal, pelvis_z
+            view, solver, self._driver, config, safety_config, q_nominal, pelvis_z, force_noise
         )
         n = len(model.joint_names)
         nx = plant.num_positions() + plant.num_velocities()
@@ -151,6 +155,12 @@ class GaitPlanner(LeafSystem):
             self._calc_status,
             prerequisites_of_calc=plan_ticket,
         )
+
+    @property
+    def touchdown_force(self) -> float:
+        """The swing foot's normal force that confirms touch-down [N]: the configured
+        ``swing.touchdown_force`` or ten sigma of the force readings' noise."""
+        return self._cycle.touchdown_force
 
     # ------------------------------------------------------------ the context
     def plan(self, context) -> Plan:

@@ -118,6 +118,20 @@ def left_load_share(p_left, p_right, p_com) -> float:
     return min(max(t, 0.0), 1.0)
 
 
+#: A touch-down threshold is at least this many standard deviations of the normal-force
+#: reading's noise (``touchdown_threshold``).
+TOUCHDOWN_NOISE_SIGMAS = 10.0
+
+
+def touchdown_threshold(configured: float, force_noise: float) -> float:
+    """The swing foot's normal force [N] that confirms touch-down: the configured
+    threshold, raised to ``TOUCHDOWN_NOISE_SIGMAS`` standard deviations of the reading's
+    noise ``force_noise`` [N] where that is more. The planner reads one sample a tick,
+    so a threshold of 3.3 sigma (5 N at 3x the default noise) was crossed by noise
+    alone, with the foot still 3 cm up."""
+    return max(float(configured), TOUCHDOWN_NOISE_SIGMAS * float(force_noise))
+
+
 def touched_down(normal_force: float, threshold: float, lowering: bool) -> bool:
     """Touch-down is confirmed by contact force: the swing foot is being lowered and
     its ground normal force [N] has reached ``threshold`` [N]."""

@@ -45,7 +45,8 @@ class SensorsConfig:
     attitude_drift: float = 1.7e-4  # 0.01 deg/sqrt(s), random walk density [rad/sqrt(s)]
     # Foot force-torque sensors (ankle 6-axis load cells of the ATI Omega160 class:
     # resolution 0.5 N in f_z, 0.04 N m in torque; noise taken as one resolution step).
-    # The planner's touch-down threshold (5 N) is then ten standard deviations.
+    # The planner's touch-down threshold (5 N) is then ten standard deviations; at a
+    # higher noise_scale it rises to stay ten (``robot.contact.touchdown_threshold``).
     force_noise: float = 0.5  # [N]
     torque_noise: float = 0.05  # [N m]
     # The estimator.
@@ -69,6 +70,11 @@ class SensorsConfig:
         "velocity_cutoff": positive(1e4, "rad/s"),
         "imu_fusion": positive(1e3, "rad/s"),
     }
+
+    def normal_force_noise(self) -> float:
+        """Standard deviation of a foot F/T sensor's normal-force reading [N] (0 with
+        exact sensing)."""
+        return 0.0 if self.mode == "perfect" else self.noise_scale * self.force_noise
 
     def validate(self, section: str = "sensors") -> "SensorsConfig":
         """Raise ScenarioError on a value that cannot be used; return self."""

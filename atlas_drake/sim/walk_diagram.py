@@ -34,7 +34,16 @@ def walk_targets(agents: dict, rng: np.random.Generator) -> TargetFactory:
         builder = DiagramBuilder()
         planner = builder.AddNamedSystem(
             "planner",
-            GaitPlanner(parts.plant, parts.model, parts.q_nominal, sc.gait, sc.safety, agents, rng),
+            GaitPlanner(
+                parts.plant,
+                parts.model,
+                parts.q_nominal,
+                sc.gait,
+                sc.safety,
+                agents,
+                rng,
+                force_noise=sc.sensors.normal_force_noise(),
+            ),
         )
         safety = builder.AddNamedSystem(
             "safety",
