@@ -117,22 +117,22 @@ def test_converge_waits_for_the_measured_com_then_swings(atlas):
 
 
 @pytest.mark.parametrize("force_noise, confirmed", [(0.0, True), (0.5, True), (1.5, False)])
-def test_touch_down_needs_ten_sigma_of_the_force_noise(atlas, force_noise, confirmed):
-    """An 8 N reading on the lowering swing foot confirms touch-down against the 5 N
-    threshold, at the default noise (0.5 N: ten sigma is 5 N) too; at 1.5 N of noise
-    (noise_scale 3) ten sigma is 15 N and the same reading is noise."""
+def test_touch_down_needs_five_sigma_of_the_force_noise(atlas, force_noise, confirmed):
+    """A 6 N reading on the lowering swing foot confirms touch-down against the 5 N
+    threshold, at the default noise (0.5 N: five sigma is 2.5 N) too; at 1.5 N of noise
+    (noise_scale 3) five sigma is 7.5 N and the same reading may be noise."""
     h = Harness(atlas, pretrain=True, force_noise=force_noise)
-    assert h.dut.touchdown_force == max(5.0, 10 * force_noise)
+    assert h.dut.touchdown_force == max(5.0, 5.0 * force_noise)
     assert h.advance_until(GaitPhase.CONVERGE, 4.0)
     h.set_state(h.plan().q_cmd)
     assert h.advance_until(GaitPhase.SWING, h.ctx.get_time() + 0.1)
     swing = h.scenario.gait.swing
     h.sim.AdvanceTo(h.ctx.get_time() + 0.6 * swing.duration)  # lowering: searched for
-    h.dut.GetInputPort("foot_normal_forces").FixValue(h.ctx, [8.0, 1700.0])
+    h.dut.GetInputPort("foot_normal_forces").FixValue(h.ctx, [6.0, 1700.0])
     h.sim.AdvanceTo(h.ctx.get_time() + 0.05)
     assert (h.phase() == GaitPhase.REANCHOR) == confirmed
     if not confirmed:  # a real contact's force is confirmed
-        h.dut.GetInputPort("foot_normal_forces").FixValue(h.ctx, [16.0, 1700.0])
+        h.dut.GetInputPort("foot_normal_forces").FixValue(h.ctx, [8.0, 1700.0])
         assert h.advance_until(GaitPhase.REANCHOR, h.ctx.get_time() + 0.05)
 
 

@@ -92,10 +92,10 @@ def test_level_pose_keeps_origin_and_heading_and_turns_z_vertical():
     np.testing.assert_allclose(robot.level_pose(L).GetAsMatrix4(), L.GetAsMatrix4(), atol=1e-12)
 
 
-def test_touchdown_threshold_is_ten_sigma_of_the_force_noise_or_the_configured_one():
+def test_touchdown_threshold_is_five_sigma_of_the_force_noise_or_the_configured_one():
     assert touchdown_threshold(5.0, 0.0) == 5.0
-    assert touchdown_threshold(5.0, 0.5) == 5.0  # the default noise: exactly 10 sigma
-    assert touchdown_threshold(5.0, 1.5) == pytest.approx(15.0)
-    assert touched_down(15.0, touchdown_threshold(5.0, 1.5), lowering=True)
-    assert not touched_down(14.9, touchdown_threshold(5.0, 1.5), lowering=True)
+    assert touchdown_threshold(5.0, 0.5) == 5.0  # the default noise: 10 sigma already
+    assert touchdown_threshold(5.0, 1.5) == pytest.approx(7.5)
+    assert touched_down(7.5, touchdown_threshold(5.0, 1.5), lowering=True)
+    assert not touched_down(7.4, touchdown_threshold(5.0, 1.5), lowering=True)
     assert not touched_down(100.0, 5.0, lowering=False)

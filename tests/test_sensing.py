@@ -242,7 +242,7 @@ def test_the_ankle_sensors_read_the_ground_wrench_of_a_standing_robot():
     [("{}", 0.5), ("sensors: {noise_scale: 3}", 1.5), ("sensors: {mode: perfect}", 0.0)],
 )
 def test_the_walk_sets_the_touchdown_threshold_from_the_force_noise(text, sigma):
-    """The planner of a walk confirms touch-down at ten sigma of the F/T normal-force
+    """The planner of a walk confirms touch-down at five sigma of the F/T normal-force
     noise, or the configured 5 N where that is more."""
     from atlas_drake.sim.walk_diagram import walk_targets
 
@@ -250,4 +250,4 @@ def test_the_walk_sets_the_touchdown_threshold_from_the_force_noise(text, sigma)
     assert scenario.sensors.normal_force_noise() == pytest.approx(sigma)
     station = build_station(scenario, walk_targets({}, np.random.default_rng(0)))
     planner = station.targets.GetSubsystemByName("planner")
-    assert planner.touchdown_force == pytest.approx(max(5.0, 10.0 * sigma))
+    assert planner.touchdown_force == pytest.approx(max(5.0, 5.0 * sigma))

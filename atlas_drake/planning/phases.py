@@ -17,7 +17,7 @@ Phases (``GaitPhase``), one tick per ``GaitConfig.planner_period``:
    solved for it each tick); whenever the commanded CoM
    leaves the stance sole's goal region (the swing leg's mass moves it) agent
    ``single_left`` / ``single_right`` acts to bring it back. Touch-down is confirmed by
-   the swing foot's contact force (``swing.touchdown_force``, or ten standard deviations
+   the swing foot's contact force (``swing.touchdown_force``, or five standard deviations
    of the force readings' noise where that is more: ``robot.contact.touchdown_threshold``).
    Recovery (``GaitConfig.recovery``): when the
    measured capture point comes within ``put_down_margin`` of the stance sole's edge

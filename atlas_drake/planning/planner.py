@@ -159,7 +159,7 @@ class GaitPlanner(LeafSystem):
     @property
     def touchdown_force(self) -> float:
         """The swing foot's normal force that confirms touch-down [N]: the configured
-        ``swing.touchdown_force`` or ten sigma of the force readings' noise."""
+        ``swing.touchdown_force`` or five sigma of the force readings' noise."""
         return self._cycle.touchdown_force
 
     # ------------------------------------------------------------ the context

@@ -119,8 +119,10 @@ def left_load_share(p_left, p_right, p_com) -> float:
 
 
 #: A touch-down threshold is at least this many standard deviations of the normal-force
-#: reading's noise (``touchdown_threshold``).
-TOUCHDOWN_NOISE_SIGMAS = 10.0
+#: reading's noise (``touchdown_threshold``): one sample in 3.5 million crosses it by
+#: noise alone (Gaussian); read at 100 Hz for the ~1 s each landing is searched for,
+#: about one false touch-down in 3 000 ten-step walks.
+TOUCHDOWN_NOISE_SIGMAS = 5.0
 
 
 def touchdown_threshold(configured: float, force_noise: float) -> float:
@@ -128,7 +130,9 @@ def touchdown_threshold(configured: float, force_noise: float) -> float:
     threshold, raised to ``TOUCHDOWN_NOISE_SIGMAS`` standard deviations of the reading's
     noise ``force_noise`` [N] where that is more. The planner reads one sample a tick,
     so a threshold of 3.3 sigma (5 N at 3x the default noise) was crossed by noise
-    alone, with the foot still 3 cm up."""
+    alone, with the foot still 3 cm up. Not more than five: a landing foot on its probe
+    presses with only 5-14 N in the first second, so ten sigma (15 N) missed real
+    touch-downs."""
     return max(float(configured), TOUCHDOWN_NOISE_SIGMAS * float(force_noise))
 
 

@@ -46,7 +46,7 @@ class SensorsConfig:
     # Foot force-torque sensors (ankle 6-axis load cells of the ATI Omega160 class:
     # resolution 0.5 N in f_z, 0.04 N m in torque; noise taken as one resolution step).
     # The planner's touch-down threshold (5 N) is then ten standard deviations; at a
-    # higher noise_scale it rises to stay ten (``robot.contact.touchdown_threshold``).
+    # higher noise_scale it rises to keep at least five (``robot.contact.touchdown_threshold``).
     force_noise: float = 0.5  # [N]
     torque_noise: float = 0.05  # [N m]
     # The estimator.
