@@ -10,6 +10,7 @@ the figures. A rerun skips the cases already finished.
 """
 
 import itertools
+import logging
 import os
 import sys
 import time
@@ -69,8 +70,16 @@ def run_sweep(spec, out: Path, workers: int | None, scheduler: str | None, quiet
             client, cluster = Client(scheduler), None
         else:
             n = workers or os.cpu_count() or 1
+            # The workers' own logs are silenced below CRITICAL: at the end a worker's
+            # heartbeat can race the scheduler's close and print a CommClosedError
+            # traceback (dask/distributed#7192, #9032). A case's failure still reaches
+            # the sweep as its result or as the future's exception.
             cluster = LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
+                n_workers=n,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.CRITICAL,
             )
             client = Client(cluster)
             client.wait_for_workers(n)
