@@ -48,6 +48,16 @@ def _progress(
         print(line, file=sys.stderr, flush=True)
 
 
+def _case_summary(future) -> dict:
+    """A finished case's summary; a task that raised (its worker died: Dask's
+    ``KilledWorker``) gives a failed row, as a run that wrote no summary does, and a
+    rerun runs it again."""
+    try:
+        return future.result()
+    except Exception as error:  # noqa: BLE001 - any task failure is that case's, not the sweep's
+        return {"exit_status": None, "error": f"{type(error).__name__}: {error}".strip()}
+
+
 def run_sweep(spec, out: Path, workers: int | None, scheduler: str | None, quiet: bool):
     """Runs the unfinished cases; returns the rows of every case, in case order."""
     from distributed import Client, LocalCluster, as_completed
@@ -70,10 +80,11 @@ def run_sweep(spec, out: Path, workers: int | None, scheduler: str | None, quiet
             client, cluster = Client(scheduler), None
         else:
             n = workers or os.cpu_count() or 1
-            # The workers' own logs are silenced below CRITICAL: at the end a worker's
-            # heartbeat can race the scheduler's close and print a CommClosedError
-            # traceback (dask/distributed#7192, #9032). A case's failure still reaches
-            # the sweep as its result or as the future's exception.
+            # The cluster's logs (scheduler, nannies, workers) are silenced below
+            # CRITICAL: at the end a worker's heartbeat can race the scheduler's close
+            # and print a CommClosedError traceback (dask/distributed#7192, #9032).
+            # That also hides the nannies' restart messages; a case whose worker died
+            # still arrives, as a failed row (``_case_summary``).
             cluster = LocalCluster(
                 n_workers=n,
                 threads_per_worker=1,
@@ -107,7 +118,7 @@ def run_sweep(spec, out: Path, workers: int | None, scheduler: str | None, quiet
             fill()
             for future in running:
                 index, case = futures.pop(future)
-                rows[index] = result_row(index, case, future.result())
+                rows[index] = result_row(index, case, _case_summary(future))
                 failures += not rows[index]["success"]
                 _progress(len(rows), len(prepared), failures, start, quiet, skipped)
                 fill()

@@ -116,11 +116,12 @@ def test_converge_waits_for_the_measured_com_then_swings(atlas):
     assert "touch-down" in h.dut.message(h.ctx)
 
 
-@pytest.mark.parametrize("force_noise, confirmed", [(0.0, True), (0.5, True), (1.5, False)])
+@pytest.mark.parametrize("force_noise, confirmed", [(0.5, True), (1.1, True), (1.5, False)])
 def test_touch_down_needs_five_sigma_of_the_force_noise(atlas, force_noise, confirmed):
     """A 6 N reading on the lowering swing foot confirms touch-down against the 5 N
-    threshold, at the default noise (0.5 N: five sigma is 2.5 N) too; at 1.5 N of noise
-    (noise_scale 3) five sigma is 7.5 N and the same reading may be noise."""
+    threshold at the default noise (0.5 N: five sigma is 2.5 N), and against five sigma
+    of 1.1 N (5.5 N); at 1.5 N of noise (noise_scale 3) five sigma is 7.5 N and the same
+    reading may be noise."""
     h = Harness(atlas, pretrain=True, force_noise=force_noise)
     assert h.dut.touchdown_force == max(5.0, 5.0 * force_noise)
     assert h.advance_until(GaitPhase.CONVERGE, 4.0)

@@ -237,10 +237,7 @@ def test_the_ankle_sensors_read_the_ground_wrench_of_a_standing_robot():
             np.testing.assert_allclose(read[6 * i : 6 * i + 6], truth[side], atol=0.1)
 
 
-@pytest.mark.parametrize(
-    "text, sigma",
-    [("{}", 0.5), ("sensors: {noise_scale: 3}", 1.5), ("sensors: {mode: perfect}", 0.0)],
-)
+@pytest.mark.parametrize("text, sigma", [("{}", 0.5), ("sensors: {noise_scale: 3}", 1.5)])
 def test_the_walk_sets_the_touchdown_threshold_from_the_force_noise(text, sigma):
     """The planner of a walk confirms touch-down at five sigma of the F/T normal-force
     noise, or the configured 5 N where that is more."""
@@ -251,3 +248,5 @@ def test_the_walk_sets_the_touchdown_threshold_from_the_force_noise(text, sigma)
     station = build_station(scenario, walk_targets({}, np.random.default_rng(0)))
     planner = station.targets.GetSubsystemByName("planner")
     assert planner.touchdown_force == pytest.approx(max(5.0, 5.0 * sigma))
+    exact = load_scenario(data="sensors: {mode: perfect, noise_scale: 3}").sensors
+    assert exact.normal_force_noise() == 0.0

@@ -131,3 +131,22 @@ def test_a_case_that_writes_no_summary_is_a_failed_row_not_the_sweeps_end(tmp_pa
     row = result_row(0, {"random_seed": 0}, summary)
     assert row["success"] is False and row["error"] == summary["error"]
     assert not (folder / "summary.json").exists()  # a rerun runs it again
+
+
+def test_a_case_whose_task_raised_is_a_failed_row():
+    """A task that raised (its worker died: Dask's KilledWorker) is that case's failure,
+    not the sweep's end."""
+    from atlas_drake.sweep import _case_summary
+
+    class Lost:
+        def result(self):
+            raise RuntimeError("worker tcp://127.0.0.1:1 died")
+
+    class Done:
+        def result(self):
+            return {"exit_status": 0, "steps_completed": 1, "steps_requested": 1}
+
+    summary = _case_summary(Lost())
+    row = result_row(0, {"random_seed": 0}, summary)
+    assert row["success"] is False and "RuntimeError: worker" in row["error"]
+    assert _case_summary(Done())["exit_status"] == 0

@@ -213,8 +213,9 @@ class SwingPlan:
     landing_depth: float = 0.001  # the path ends this far below the floor [m]
     probe_depth: float = 0.01  # then keeps descending this much further [m]
     probe_duration: float = 1.5  # over this time; no touch-down by then is a failure [s]
-    # Swing-foot normal force that confirms touch-down [N] (the walk raises it to five
-    # standard deviations of the sensors' noise: ``robot.contact.touchdown_threshold``):
+    # Swing-foot normal force that confirms touch-down [N]; the walk's planner raises it to
+    # five standard deviations of the sensors' noise where that is more
+    # (``robot.contact.touchdown_threshold``); the scripted step reads exact forces:
     touchdown_force: float = 5.0
     samples: int = 61  # IK samples along the path of a precomputed joint path [-]
 

@@ -89,7 +89,7 @@ class GaitCycle:
         safety: SafetyConfig,
         q_nominal: np.ndarray,
         pelvis_z: float,
-        force_noise: float = 0.0,
+        force_noise: float,
     ):
         self._view, self._solver, self._driver = view, solver, driver
         self._config, self._safety = config, safety

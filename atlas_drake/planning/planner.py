@@ -109,7 +109,8 @@ class GaitPlanner(LeafSystem):
         safety_config: SafetyConfig,
         agents: dict,
         rng: np.random.Generator,
-        force_noise: float = 0.0,
+        *,
+        force_noise: float,
     ):
         super().__init__()
         self._plant, self._model, self._config = plant, model, config

@@ -119,9 +119,12 @@ def left_load_share(p_left, p_right, p_com) -> float:
 
 
 #: A touch-down threshold is at least this many standard deviations of the normal-force
-#: reading's noise (``touchdown_threshold``): one sample in 3.5 million crosses it by
-#: noise alone (Gaussian); read at 100 Hz for the ~1 s each landing is searched for,
-#: about one false touch-down in 3 000 ten-step walks.
+#: reading's noise (``touchdown_threshold``): zero-mean Gaussian noise alone crosses it
+#: once in 3.5 million samples (read at 100 Hz for the ~1 s each landing is searched
+#: for: about one false touch-down in 3 500 ten-step walks). The swinging foot's own
+#: acceleration, which the sensors do not compensate (``sensing.sensors.AnkleForceTorque``),
+#: adds a few newtons this does not cover: at 3x noise the readings of the last 0.2 s of a
+#: swing in the air spanned -4.6 to 3.9 N.
 TOUCHDOWN_NOISE_SIGMAS = 5.0
 
 
@@ -132,7 +135,8 @@ def touchdown_threshold(configured: float, force_noise: float) -> float:
     so a threshold of 3.3 sigma (5 N at 3x the default noise) was crossed by noise
     alone, with the foot still 3 cm up. Not more than five: a landing foot on its probe
     presses with only 5-14 N in the first second, so ten sigma (15 N) missed real
-    touch-downs."""
+    touch-downs. For the same reason, from about 4x the default noise (10 N) touch-downs
+    may be missed again (the walk then stops: "touch-down was not confirmed")."""
     return max(float(configured), TOUCHDOWN_NOISE_SIGMAS * float(force_noise))
 
 

@@ -45,8 +45,8 @@ class SensorsConfig:
     attitude_drift: float = 1.7e-4  # 0.01 deg/sqrt(s), random walk density [rad/sqrt(s)]
     # Foot force-torque sensors (ankle 6-axis load cells of the ATI Omega160 class:
     # resolution 0.5 N in f_z, 0.04 N m in torque; noise taken as one resolution step).
-    # The planner's touch-down threshold (5 N) is then ten standard deviations; at a
-    # higher noise_scale it rises to keep at least five (``robot.contact.touchdown_threshold``).
+    # The planner's touch-down threshold (5 N) is then ten standard deviations; above
+    # noise_scale 2 it rises to keep five (``robot.contact.touchdown_threshold``).
     force_noise: float = 0.5  # [N]
     torque_noise: float = 0.05  # [N m]
     # The estimator.
