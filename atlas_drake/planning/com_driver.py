@@ -231,15 +231,19 @@ class ComDriver:
         also clips the joints into its limit margins.
         """
         qi, cfg = self._view.model.q_index, self._config
-        if np.max(np.abs(q_new[qi] - q_old[qi])) <= cfg.max_joint_step:
+
+        def largest_joint_change(q_a, q_b) -> float:
+            return float(np.max(np.abs(q_a[qi] - q_b[qi])))
+
+        if largest_joint_change(q_new, q_old) <= cfg.max_joint_step:
             return q_old
         if self._sole_drift(q_old, stance) > cfg.max_reclose_drift:
             return None
         q_closed = reclose()
         if (
             q_closed is None
-            or np.max(np.abs(q_closed[qi] - q_old[qi])) > cfg.max_reclose_step
-            or np.max(np.abs(q_new[qi] - q_closed[qi])) > cfg.max_joint_step
+            or largest_joint_change(q_closed, q_old) > cfg.max_reclose_step
+            or largest_joint_change(q_new, q_closed) > cfg.max_joint_step
         ):
             return None
         return q_closed
