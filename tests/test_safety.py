@@ -140,7 +140,7 @@ def test_sole_polygon_at_a_yawed_pose():
 def test_config_validation():
     with pytest.raises(ValueError):
         SafetyConfig(update_period=0.0).validate()
-    assert SafetyConfig().validate().penalty_band_width == 0.02
+    assert SafetyConfig().validate().penalty_band_width == 0.03
 
 
 # ------------------------------------------------------------------------ the system
@@ -294,7 +294,7 @@ def test_proposal_ending_in_the_band_is_vetoed(atlas):
     qj = q0[model.q_index]
     h = Harness(plant, model, q0)
     h.step(_targets(qj))
-    # Find the lean that predicts a CoM 1 cm inside the edge (inside the 2 cm band).
+    # Find the lean that predicts a CoM 1 cm inside the edge (inside the 3 cm band).
     angles = np.linspace(0.0, 0.3, 61)
     margins = []
     for a in angles:

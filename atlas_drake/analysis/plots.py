@@ -39,7 +39,7 @@ What the plots read. Signals: ``state`` (columns ``<joint>_q``), ``actuation``,
   "goal": [x, y, yaw] or None, "strategy"}``, the footstep plan (footsteps.png needs it);
 - ``episodes``: ``[{"agent", "start_time", "end_time", "steps", "episode_return",
   "reached_goal"}]`` (agent_returns.png needs it);
-- ``penalty_band_width`` [m] (optional, default 0.02).
+- ``penalty_band_width`` [m] (optional, default ``SafetyConfig.penalty_band_width``).
 
 A plot whose data is missing raises ``MissingTraceData``; ``save_all`` skips that
 figure with a warning and writes the others.

@@ -10,7 +10,10 @@ from atlas_drake.validation import Range, check_ranges, positive
 class SafetyConfig:
     """The support-polygon safety system (``safety.system.SupportPolygonSafety``)."""
 
-    penalty_band_width: float = 0.02  # width of the penalty band inside the polygon's edge [m]
+    # Width of the penalty band inside the polygon's edge [m]. It must exceed the CoM's
+    # tracking error: with a 20 kg torso payload the controller's nominal model let the CoM
+    # overshoot its command by 1.8 cm toward an edge (payload sweep, seed 17), so 3 cm.
+    penalty_band_width: float = 0.03
     goal_tolerance: float = 0.01  # radius of the goal region around the goal point [m]
     fall_pelvis_height: float = 0.6  # fallen when the pelvis origin is below this height [m]
     fall_com_outside_distance: float = 0.05  # fallen when the CoM is this far outside [m]
