@@ -92,6 +92,10 @@ def test_ctrl_c_still_writes_the_run_folder(tmp_path):
         stderr=subprocess.PIPE,
         text=True,
         cwd=tmp_path,
+        # As from a terminal: SIGINT at its default, whatever this process inherited (a
+        # shell's background job, e.g. `nohup bash .ci/run &`, starts with it ignored,
+        # and Python then installs no KeyboardInterrupt handler).
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     # The progress bar (one line per step and 5 s simulated when not on a terminal)
     # says the simulation runs; then interrupt it.

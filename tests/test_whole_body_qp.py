@@ -220,12 +220,13 @@ def test_whole_body_qp_is_the_default_and_its_config_is_validated():
         load_scenario(data="controller: {whole_body_qp: {com_kp: .nan}}")
     with pytest.raises(ScenarioError, match=r"whole_body_qp.cop_margin must be in \[0, 0.05\] m"):
         load_scenario(data="controller: {whole_body_qp: {cop_margin: 0.07}}")
+    # The default penalty band is 0.03 m: a CoP margin of 0.04 m exceeds it.
     with pytest.raises(ScenarioError, match="cop_margin .* must not exceed safety.penalty_band"):
-        load_scenario(data="controller: {whole_body_qp: {cop_margin: 0.03}}")
+        load_scenario(data="controller: {whole_body_qp: {cop_margin: 0.04}}")
     # A wider penalty band admits it; so does a baseline controller (no QP).
-    load_scenario(data="{controller: {whole_body_qp: {cop_margin: 0.03}}, "
-                  "safety: {penalty_band_width: 0.03}}")  # fmt: skip
-    load_scenario(data="controller: {mode: computed_torque, whole_body_qp: {cop_margin: 0.03}}")
+    load_scenario(data="{controller: {whole_body_qp: {cop_margin: 0.04}}, "
+                  "safety: {penalty_band_width: 0.04}}")  # fmt: skip
+    load_scenario(data="controller: {mode: computed_torque, whole_body_qp: {cop_margin: 0.04}}")
 
 
 def test_solve_period_holds_the_last_solution_between_solves(atlas):
