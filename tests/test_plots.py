@@ -139,7 +139,7 @@ def synthetic_trace(joint_names, effort_limits, plant_state_names, seed=0) -> Tr
         "steps": steps,
         "episodes": episodes,
         "phases": phases,
-        "penalty_band_width": 0.02,
+        "penalty_band_width": 0.03,
         "footsteps": {
             "start": [[side, *poses[0][side]] for side in ("left", "right")],
             "steps": [[st["swing"], *st["planned"]] for st in steps],

@@ -289,21 +289,24 @@ def test_leaning_proposal_is_vetoed_and_the_last_approval_held(atlas):
     np.testing.assert_array_equal(approved[:30], small[:30])
 
 
-def test_proposal_ending_in_the_band_is_vetoed(atlas):
+@pytest.mark.parametrize("inside", [0.01, 0.025])
+def test_proposal_ending_in_the_band_is_vetoed(atlas, inside):
+    """A lean predicting a CoM ``inside`` [m] inside the edge is vetoed: both are within
+    the 3 cm default band (a 2 cm band approved 2.5 cm; with a 20 kg payload the CoM then
+    overshot by 1.8 cm and the robot tipped over that edge)."""
     plant, _, model, q0 = atlas
     qj = q0[model.q_index]
     h = Harness(plant, model, q0)
     h.step(_targets(qj))
-    # Find the lean that predicts a CoM 1 cm inside the edge (inside the 3 cm band).
     angles = np.linspace(0.0, 0.3, 61)
     margins = []
     for a in angles:
         status, _ = h.step(_targets(_leaned(model, qj, a)))
         margins.append(status[S["predicted_margin"]])
     margins = np.array(margins)
-    a = float(np.interp(-0.01, -margins, angles))
+    a = float(np.interp(-inside, -margins, angles))
     status, _ = h.step(_targets(_leaned(model, qj, a)))
-    assert 0.0 < status[S["predicted_margin"]] < h.dut.config.penalty_band_width
+    assert status[S["predicted_margin"]] == pytest.approx(inside, abs=1e-3)
     assert status[S["vetoed"]] == 1.0
 
 
