@@ -58,9 +58,48 @@ def _case_summary(future) -> dict:
         return {"exit_status": None, "error": f"{type(error).__name__}: {error}".strip()}
 
 
+# Dask's background work, turned down for this sweep's tasks: each is a walk of a minute
+# in a process of its own, which the task thread only waits for. With Dask's defaults
+# the scheduler, nannies and two idle workers, each sampling its task thread's stack
+# every 10 ms (the profiler) and the GIL every 1 ms, used 6.1 CPU-s per 30 s of waiting,
+# a tenth of this 2-core machine taken from the walks; with these, 0.6. The profile and
+# the GIL figures are the dashboard's, which the sweep does not open; work stealing is
+# moot with only as many tasks in flight as threads (``run_sweep``).
+QUIET_CLUSTER = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.system-monitor.gil.enabled": False,
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.tick.interval": "1s",
+    "distributed.scheduler.work-stealing": False,
+}
+
+
+def local_cluster(n: int):
+    """A LocalCluster of ``n`` single-threaded worker processes under ``QUIET_CLUSTER``
+    (its scheduler and nannies read it as they are made; the nannies hand it to the
+    worker processes)."""
+    import dask
+    from distributed import LocalCluster
+
+    # The cluster's logs (scheduler, nannies, workers) are silenced below CRITICAL: at
+    # the end a worker's heartbeat can race the scheduler's close and print a
+    # CommClosedError traceback (dask/distributed#7192, #9032). That also hides the
+    # nannies' restart messages; a case whose worker died still arrives, as a failed
+    # row (``_case_summary``).
+    with dask.config.set(QUIET_CLUSTER):
+        return LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.CRITICAL,
+        )
+
+
 def run_sweep(spec, out: Path, workers: int | None, scheduler: str | None, quiet: bool):
     """Runs the unfinished cases; returns the rows of every case, in case order."""
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
     prepared = prepare_cases(spec, out)
     rows = {}
@@ -80,18 +119,7 @@ def run_sweep(spec, out: Path, workers: int | None, scheduler: str | None, quiet
             client, cluster = Client(scheduler), None
         else:
             n = workers or os.cpu_count() or 1
-            # The cluster's logs (scheduler, nannies, workers) are silenced below
-            # CRITICAL: at the end a worker's heartbeat can race the scheduler's close
-            # and print a CommClosedError traceback (dask/distributed#7192, #9032).
-            # That also hides the nannies' restart messages; a case whose worker died
-            # still arrives, as a failed row (``_case_summary``).
-            cluster = LocalCluster(
-                n_workers=n,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-                silence_logs=logging.CRITICAL,
-            )
+            cluster = local_cluster(n)
             client = Client(cluster)
             client.wait_for_workers(n)
         try:

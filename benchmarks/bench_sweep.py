@@ -1,9 +1,11 @@
 """Benchmark of the sweep: the same 8 one-step cases on 1 and on 2 Dask workers.
 
-Runs ``atlas_drake.sweep.run_sweep`` twice in this run (fresh folders each): one
-LocalCluster worker, then two; reports both wall times, their ratio
-(``speedup_2_over_1``, target >= 1.8 on a 2-core machine) and whether the two sweeps'
-results are identical (every row, wall times aside).
+Runs ``atlas_drake.sweep.run_sweep`` on one LocalCluster worker and on two (fresh
+folders each), ``--rounds`` times in the order 1 2 2 1 1 2 ... (so a machine that drifts
+steadily slower or faster through the run favours neither); reports each sweep's wall
+time, their ratio (``speedup_2_over_1`` = all 1-worker walls / all 2-worker walls,
+target >= 1.8 on a 2-core machine) and whether every sweep's results are identical
+(every row, wall times aside).
 
 The machine's own baseline, measured in the same run first: the plant alone
 (``bench_standing.plant_only``) simulating ``--baseline-time`` seconds in one process,
@@ -12,7 +14,7 @@ then in two processes at once (released together by a barrier, after their impor
 processes of this kind of work gain on this machine at all, the ceiling of the sweep's
 speed-up; ``sweep_over_machine`` is the sweep's fraction of it.
 
-Usage: ``python benchmarks/bench_sweep.py [--json] [--cases 8] [--baseline-time 10]``.
+Usage: ``python benchmarks/bench_sweep.py [--json] [--cases 8] [--rounds 2] [--baseline-time 10]``.
 """
 
 import argparse
@@ -73,29 +75,35 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--cases", type=int, default=8)
+    parser.add_argument("--rounds", type=int, default=2, help="sweeps per worker count")
     parser.add_argument("--baseline-time", type=float, default=10.0)
     args = parser.parse_args()
+    if args.cases < 1 or args.rounds < 1:
+        parser.error("--cases and --rounds must be at least 1")
     machine = machine_speedup(args.baseline_time)
     with tempfile.TemporaryDirectory() as tmp:
         spec_path = Path(tmp) / "spec.yaml"
         seeds = list(range(args.cases))
         spec_path.write_text(f"base: {{gait: {{steps: 1}}}}\naxes: {{random_seed: {seeds}}}\n")
         spec = load_spec(spec_path)
-        walls, results = {}, {}
-        for workers in (1, 2):
+        walls, results = {1: [], 2: []}, []
+        for sweep in range(2 * args.rounds):
+            workers = (1, 2, 2, 1)[sweep % 4]
             start = time.perf_counter()
-            rows = run_sweep(spec, Path(tmp) / f"w{workers}", workers, None, quiet=True)
-            walls[workers] = time.perf_counter() - start
-            results[workers] = [{k: v for k, v in r.items() if k not in TIMES} for r in rows]
+            rows = run_sweep(spec, Path(tmp) / f"sweep{sweep}", workers, None, quiet=True)
+            walls[workers].append(time.perf_counter() - start)
+            results.append([{k: v for k, v in r.items() if k not in TIMES} for r in rows])
+    speedup = sum(walls[1]) / sum(walls[2])
     report = {
         "cases": args.cases,
-        "wall_1_worker_s": round(walls[1], 2),
-        "wall_2_workers_s": round(walls[2], 2),
-        "speedup_2_over_1": round(walls[1] / walls[2], 3),
+        "rounds": args.rounds,
+        "walls_1_worker_s": [round(w, 2) for w in walls[1]],
+        "walls_2_workers_s": [round(w, 2) for w in walls[2]],
+        "speedup_2_over_1": round(speedup, 3),
         **machine,
-        "sweep_over_machine": round(walls[1] / walls[2] / machine["machine_speedup_2_over_1"], 3),
-        "identical_results": results[1] == results[2],
-        "successes": sum(r["success"] for r in results[1]),
+        "sweep_over_machine": round(speedup / machine["machine_speedup_2_over_1"], 3),
+        "identical_results": all(r == results[0] for r in results),
+        "successes": sum(r["success"] for r in results[0]),
     }
     if args.json:
         print(json.dumps(report))

@@ -150,3 +150,20 @@ def test_a_case_whose_task_raised_is_a_failed_row():
     row = result_row(0, {"random_seed": 0}, summary)
     assert row["success"] is False and "RuntimeError: worker" in row["error"]
     assert _case_summary(Done())["exit_status"] == 0
+
+
+def test_the_local_cluster_runs_with_dasks_background_work_turned_down():
+    """Every QUIET_CLUSTER setting is a real Dask key (a misspelt one would be ignored)
+    and reaches the worker processes and the scheduler."""
+    import dask
+    from distributed import Client
+
+    from atlas_drake.sweep import QUIET_CLUSTER, local_cluster
+
+    for key in QUIET_CLUSTER:
+        dask.config.get(key)  # raises KeyError for a key Dask does not have
+    assert dask.config.get("distributed.worker.profile.enabled") is True  # not left set
+    with local_cluster(1) as cluster, Client(cluster) as client:
+        seen = client.run(lambda: {key: dask.config.get(key) for key in QUIET_CLUSTER})
+        assert list(seen.values()) == [QUIET_CLUSTER]
+        assert "stealing" not in cluster.scheduler.extensions
