@@ -2,9 +2,10 @@
 
 One run measures both: the closed-loop 2-step walk (seed 0, default scenario: the
 whole-body QP on noisy sensors) simulating 14 s, and the plant alone simulating the same
-time with the same step (``bench_qp.walk_ratio``); also the same walk on the exact state
-(``:perfect``) and with the computed-torque baseline, for comparison. Reports wall and
-CPU (process) ratios and the controller's tick median.
+time with the same step, once just before the walk and once just after (the ratio is
+to their mean, so a machine drifting through the run moves both sides alike); also the
+same walk on the exact state (``:perfect``) and with the computed-torque baseline, for
+comparison. Reports wall and CPU (process) ratios and the controller's tick median.
 
 Usage: ``python benchmarks/bench_walk.py [--json] [--modes whole_body_qp ...]``.
 """
@@ -31,10 +32,12 @@ WALK_SIM_TIME = 14.0
 
 def walk_ratio(mode: str) -> dict:
     """A 2-step walk (seed 0, pre-trained agents) for ``WALK_SIM_TIME`` against the plant
-    alone for the same time and step; wall and CPU (process) time of AdvanceTo only.
-    On a shared, loaded machine the CPU-time ratio is the steadier figure."""
+    alone for the same time and step, run before and after the walk (the mean of the
+    two); wall and CPU (process) time of AdvanceTo only. On a shared, loaded machine
+    the CPU-time ratio is the steadier figure."""
     from atlas_drake.exams import _walk_station
 
+    label = mode  # as asked: with its ":perfect" or "@N" suffix
     scenario = Scenario()
     scenario.gait.steps = 2
     if mode.endswith(":perfect"):  # the exact state: the controller without the sensing
@@ -49,14 +52,16 @@ def walk_ratio(mode: str) -> dict:
         scenario.controller.mode = mode
     station = _walk_station(scenario)
     simulator = make_simulator(station)
+    before = plant_alone(WALK_SIM_TIME)
     wall, cpu = time.perf_counter(), time.process_time()
     simulator.AdvanceTo(WALK_SIM_TIME)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    after = plant_alone(WALK_SIM_TIME)
+    plant_wall, plant_cpu = np.mean([before, after], axis=0)
     planner = station.targets.GetSubsystemByName("planner")
-    plant_wall, plant_cpu = plant_alone(WALK_SIM_TIME)
     ticks = station.controller.tick_times_us
     return {
-        "mode": mode,
+        "mode": label,
         "steps_completed": planner.plan(
             planner.GetMyContextFromRoot(simulator.get_context())
         ).steps_completed,
@@ -65,6 +70,7 @@ def walk_ratio(mode: str) -> dict:
         "walk_cpu_s": cpu,
         "plant_alone_wall_s": plant_wall,
         "plant_alone_cpu_s": plant_cpu,
+        "plant_alone_wall_before_after_s": [before[0], after[0]],
         "walk_over_plant_ratio": wall / plant_wall,
         "walk_over_plant_cpu_ratio": cpu / plant_cpu,
         "controller_tick_us_mean": float(np.mean(ticks)),
