@@ -60,11 +60,13 @@ def _case_summary(future) -> dict:
 
 # Dask's background work, turned down for this sweep's tasks: each is a walk of a minute
 # in a process of its own, which the task thread only waits for. With Dask's defaults
-# the scheduler, nannies and two idle workers, each sampling its task thread's stack
-# every 10 ms (the profiler) and the GIL every 1 ms, used 6.1 CPU-s per 30 s of waiting,
-# a tenth of this 2-core machine taken from the walks; with these, 0.6. The profile and
-# the GIL figures are the dashboard's, which the sweep does not open; work stealing is
-# moot with only as many tasks in flight as threads (``run_sweep``).
+# (the workers' profiler sampling the task thread's stack every 10 ms, the 20 ms event-
+# loop ticks, the 100 ms memory and 500 ms system monitors) an idle scheduler, two
+# nannies and two workers used 6.1 CPU-s per 30 s of waiting, a tenth of this 2-core
+# machine taken from the walks; with these, 0.6. The profile is the dashboard's, which
+# the sweep does not open; the GIL monitor runs only where gilknocker is installed (not
+# here: off as a safeguard); work stealing is moot with only as many tasks in flight as
+# threads (``run_sweep``).
 QUIET_CLUSTER = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.system-monitor.gil.enabled": False,
@@ -76,24 +78,32 @@ QUIET_CLUSTER = {
 
 
 def local_cluster(n: int):
-    """A LocalCluster of ``n`` single-threaded worker processes under ``QUIET_CLUSTER``
-    (its scheduler and nannies read it as they are made; the nannies hand it to the
-    worker processes)."""
+    """A LocalCluster of ``n`` single-threaded worker processes under ``QUIET_CLUSTER``:
+    its scheduler reads it as it is made, and the nannies keep a copy of their own for
+    every worker process they start (a restarted one too). The global configuration is
+    left as it was."""
+    import copy
+
     import dask
     from distributed import LocalCluster
 
-    # The cluster's logs (scheduler, nannies, workers) are silenced below CRITICAL: at
-    # the end a worker's heartbeat can race the scheduler's close and print a
-    # CommClosedError traceback (dask/distributed#7192, #9032). That also hides the
-    # nannies' restart messages; a case whose worker died still arrives, as a failed
-    # row (``_case_summary``).
     with dask.config.set(QUIET_CLUSTER):
+        # A nanny merges the configuration one level deep: without a copy its
+        # "distributed" branch would be the global one, which leaving this block
+        # restores to Dask's defaults before a nanny restarts a worker.
+        quiet = copy.deepcopy(dask.config.config)
+        # The cluster's logs (scheduler, nannies, workers) are silenced below CRITICAL:
+        # at the end a worker's heartbeat can race the scheduler's close and print a
+        # CommClosedError traceback (dask/distributed#7192, #9032). That also hides the
+        # nannies' restart messages; a case whose worker died still arrives, as a
+        # failed row (``_case_summary``).
         return LocalCluster(
             n_workers=n,
             threads_per_worker=1,
             processes=True,
             dashboard_address=None,
             silence_logs=logging.CRITICAL,
+            config=quiet,
         )
 
 

@@ -1,11 +1,11 @@
 """Benchmark of the sweep: the same 8 one-step cases on 1 and on 2 Dask workers.
 
 Runs ``atlas_drake.sweep.run_sweep`` on one LocalCluster worker and on two (fresh
-folders each), ``--rounds`` times in the order 1 2 2 1 1 2 ... (so a machine that drifts
-steadily slower or faster through the run favours neither); reports each sweep's wall
-time, their ratio (``speedup_2_over_1`` = all 1-worker walls / all 2-worker walls,
-target >= 1.8 on a 2-core machine) and whether every sweep's results are identical
-(every row, wall times aside).
+folders each), ``--rounds`` times in the order 1 2 2 1 1 2 ... (with an even number of
+rounds a machine that drifts steadily slower or faster through the run favours neither);
+reports each sweep's wall time, their ratio (``speedup_2_over_1`` = all 1-worker walls /
+all 2-worker walls, target >= 1.8 on a 2-core machine) and whether every sweep's results
+are identical (every row, wall times aside).
 
 The machine's own baseline, measured in the same run first: the plant alone
 (``bench_standing.plant_only``) simulating ``--baseline-time`` seconds in one process,
@@ -103,7 +103,7 @@ def main() -> int:
         **machine,
         "sweep_over_machine": round(speedup / machine["machine_speedup_2_over_1"], 3),
         "identical_results": all(r == results[0] for r in results),
-        "successes": sum(r["success"] for r in results[0]),
+        "successes": min(sum(r["success"] for r in rows) for rows in results),
     }
     if args.json:
         print(json.dumps(report))

@@ -153,17 +153,21 @@ def test_a_case_whose_task_raised_is_a_failed_row():
 
 
 def test_the_local_cluster_runs_with_dasks_background_work_turned_down():
-    """Every QUIET_CLUSTER setting is a real Dask key (a misspelt one would be ignored)
-    and reaches the worker processes and the scheduler."""
+    """Every QUIET_CLUSTER setting is a real Dask key (a misspelt one would be ignored),
+    reaches the worker processes and the scheduler, stays in the nannies' configuration
+    for the workers they restart, and is not left in the global configuration."""
     import dask
     from distributed import Client
 
     from atlas_drake.sweep import QUIET_CLUSTER, local_cluster
 
-    for key in QUIET_CLUSTER:
-        dask.config.get(key)  # raises KeyError for a key Dask does not have
-    assert dask.config.get("distributed.worker.profile.enabled") is True  # not left set
+    before = {key: dask.config.get(key) for key in QUIET_CLUSTER}  # KeyError if misspelt
     with local_cluster(1) as cluster, Client(cluster) as client:
+        assert {key: dask.config.get(key) for key in QUIET_CLUSTER} == before
         seen = client.run(lambda: {key: dask.config.get(key) for key in QUIET_CLUSTER})
         assert list(seen.values()) == [QUIET_CLUSTER]
+        for nanny in cluster.workers.values():  # what a restarted worker is given
+            kept = {key: dask.config.get(key, config=nanny.config) for key in QUIET_CLUSTER}
+            assert kept == QUIET_CLUSTER
         assert "stealing" not in cluster.scheduler.extensions
+        assert cluster.scheduler.periodic_callbacks["tick"].callback_time == 1000  # [ms]
