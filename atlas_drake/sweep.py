@@ -9,6 +9,7 @@ core), or on an existing cluster (``--scheduler tcp://HOST:8786``), and writes
 the figures. A rerun skips the cases already finished.
 """
 
+import copy
 import itertools
 import logging
 import os
@@ -82,8 +83,6 @@ def local_cluster(n: int):
     its scheduler reads it as it is made, and the nannies keep a copy of their own for
     every worker process they start (a restarted one too). The global configuration is
     left as it was."""
-    import copy
-
     import dask
     from distributed import LocalCluster
 

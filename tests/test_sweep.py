@@ -161,13 +161,14 @@ def test_the_local_cluster_runs_with_dasks_background_work_turned_down():
 
     from atlas_drake.sweep import QUIET_CLUSTER, local_cluster
 
-    before = {key: dask.config.get(key) for key in QUIET_CLUSTER}  # KeyError if misspelt
+    def settings(**config):  # QUIET_CLUSTER's keys as read here (or on a worker)
+        return {key: dask.config.get(key, **config) for key in QUIET_CLUSTER}
+
+    before = settings()  # KeyError for a key Dask does not have
     with local_cluster(1) as cluster, Client(cluster) as client:
-        assert {key: dask.config.get(key) for key in QUIET_CLUSTER} == before
-        seen = client.run(lambda: {key: dask.config.get(key) for key in QUIET_CLUSTER})
-        assert list(seen.values()) == [QUIET_CLUSTER]
+        assert settings() == before
+        assert list(client.run(settings).values()) == [QUIET_CLUSTER]
         for nanny in cluster.workers.values():  # what a restarted worker is given
-            kept = {key: dask.config.get(key, config=nanny.config) for key in QUIET_CLUSTER}
-            assert kept == QUIET_CLUSTER
+            assert settings(config=nanny.config) == QUIET_CLUSTER
         assert "stealing" not in cluster.scheduler.extensions
         assert cluster.scheduler.periodic_callbacks["tick"].callback_time == 1000  # [ms]
