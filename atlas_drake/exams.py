@@ -197,12 +197,7 @@ def run_load_transfer(scenario: Scenario) -> dict:
     names = list(getattr(station.controller, "diagnostic_names", DIAGNOSTIC_NAMES))
     col = {n: i for i, n in enumerate(names)}
     infeasible = diag[:, col["feasible"]] < 0.5
-    # Samples whose torques were infeasible already at the state they were solved for
-    # (the QP's): the others are a held solve's torques judged at a later state.
-    if "qp_solve_feasible" in col:
-        infeasible_at_solve = diag[:, col["qp_solve_feasible"]] < 0.5
-    else:  # a baseline controller solves at every tick
-        infeasible_at_solve = infeasible
+    held = diag[:, col["qp_held"]] > 0.5 if "qp_held" in col else np.zeros(len(t), bool)
     per_foot = {}
     for side in SIDES:
         stance = diag[:, col[f"{side}_in_stance"]] > 0.5
@@ -224,8 +219,8 @@ def run_load_transfer(scenario: Scenario) -> dict:
         )
         * scenario.publish_period,
         infeasible_ticks=int(np.sum(infeasible)),
-        # ... samples whose torques were infeasible at their own solve's state
-        infeasible_solved_ticks=int(np.sum(infeasible_at_solve)),
+        # ... of them, ticks that solved (the others held a solve's torques)
+        infeasible_solved_ticks=int(np.sum(infeasible & ~held)),
         reprojected_ticks=int(np.sum(diag[:, col["solver"]] == 2)),
         max_residual=float(diag[:, col["residual"]].max()),
         feet=per_foot,

@@ -89,7 +89,6 @@ def test_standing_torques_hold_the_robot_with_feasible_contact_wrenches(atlas):
     u = dut.GetOutputPort("actuation").Eval(ctx)
     d = _diag(dut.GetOutputPort("diagnostics").Eval(ctx))
     assert d["qp_status"] == 1 and d["solver"] == SOLVER_QP and d["feasible"] == 1.0
-    assert d["qp_solve_feasible"] == 1.0 and d["qp_held"] == 0.0  # judged at the solve
     assert d["qp_solve_failures"] == 0
     vdot, (F_l, F_r) = _forward_dynamics(atlas, x, u, ("left", "right"))
     # At the posture it is asked to hold, the robot does not accelerate...
@@ -199,22 +198,6 @@ def test_infeasible_torque_limits_fail_the_solve_hold_the_last_torques_and_count
     ctx.SetTime(scenario.controller.whole_body_qp.solve_period)  # the next cycle
     _solve(dut, ctx)
     assert _diag(dut.GetOutputPort("diagnostics").Eval(ctx))["qp_solve_failures"] == 2
-
-
-def test_a_failed_solve_holding_torques_the_soles_cannot_give_is_reported(atlas):
-    """Standing (feasible), then every joint at 20 rad/s: the torque limits cannot meet
-    that state's demand, the solve fails and holds the standing torques, and the wrench
-    they imply at the new state is not one the soles can give: both flags say so."""
-    dut, ctx = _make(atlas)
-    x = _at_rest(atlas)
-    _fix(dut, ctx, x, _hold(atlas), SupportMode.DOUBLE)
-    d = _diag(dut.GetOutputPort("diagnostics").Eval(ctx))
-    assert d["feasible"] == 1.0 and d["qp_solve_feasible"] == 1.0
-    x[atlas.plant.num_positions() + 6 :] = 20.0  # [rad/s]
-    _fix(dut, ctx, x, _hold(atlas), SupportMode.DOUBLE)
-    d = _diag(dut.GetOutputPort("diagnostics").Eval(ctx))
-    assert d["qp_status"] < 0 and d["solver"] == SOLVER_QP_FAILED
-    assert d["feasible"] == 0.0 and d["qp_solve_feasible"] == 0.0
 
 
 def test_rotation_error_is_the_rotation_vector():

@@ -140,19 +140,16 @@ QP_DIAGNOSTICS = (
     "swing_sole_rotation_error",  # |log(R_WS_d R_WS^T)| of the swing sole [rad]
     "base_residual",  # |M_b v' + h_b - G_b beta| of the QP's solution [N, N m]
     "qp_held",  # 1 when the torques come from a solve at an earlier time (solve_period) [-]
-    "qp_solve_feasible",  # 1 when the wrench they implied at the solve's own state was [-]
 )
 DIAGNOSTIC_NAMES = tuple(_BASE_NAMES) + QP_DIAGNOSTICS
 _NF = len(FOOT_DIAGNOSTICS)
 _I = {name: i for i, name in enumerate(DIAGNOSTIC_NAMES)}
 
 #: The task errors of a solve (``QpSolution.task``), kept in the solve record.
-TASK_NAMES = QP_DIAGNOSTICS[4 : QP_DIAGNOSTICS.index("qp_held")]
+TASK_NAMES = QP_DIAGNOSTICS[4:-1]
 #: The solve record (discrete state, beside the torques): the last solve's figures, which
 #: the diagnostics report until the next solve. Scalars, then the TASK_NAMES values.
-_RECORD_SCALARS = (
-    "time", "mode", "failures", "status", "iterations", "solver", "solve_us", "feasible"
-)  # fmt: skip
+_RECORD_SCALARS = ("time", "mode", "failures", "status", "iterations", "solver", "solve_us")
 _R = {name: i for i, name in enumerate(_RECORD_SCALARS)}
 
 
@@ -268,7 +265,6 @@ class QpSolution:
         self.task = {}  # task errors (TASK_NAMES -> value)
         self.held = False  # True when these torques were solved at an earlier time
         self.mode = int(SupportMode.DOUBLE)  # the support mode solved for
-        self.solve_feasible = False  # the implied wrenches at the solve's state feasible
 
 
 class WholeBodyQpController(LeafSystem):
@@ -285,7 +281,7 @@ class WholeBodyQpController(LeafSystem):
     Output ports:
     - ``actuation`` (30): joint torques in actuator order [N m], the discrete state the
       last solve wrote (held between solves).
-    - ``diagnostics`` (``len(DIAGNOSTIC_NAMES)`` = 45): ``control.DIAGNOSTIC_NAMES`` at
+    - ``diagnostics`` (``len(DIAGNOSTIC_NAMES)`` = 44): ``control.DIAGNOSTIC_NAMES`` at
       the same indices (per foot the contact wrench the held torques imply at So in S at
       the context's state,
       found by the constrained forward dynamics with the stance soles held, its CoP,
@@ -426,7 +422,6 @@ class WholeBodyQpController(LeafSystem):
         values[_R["failures"]] = sol.failures
         values[_R["status"]], values[_R["iterations"]] = sol.status, sol.iterations
         values[_R["solver"]], values[_R["solve_us"]] = sol.solver, sol.solve_us
-        values[_R["feasible"]] = float(self.wrenches_feasible(sol))
         values[self._task_slice] = [sol.task[name] for name in TASK_NAMES]
         discrete_state.get_mutable_vector(self._record).SetFromVector(values)
         self.tick_times_us.append(1e6 * (perf_counter() - start))
@@ -446,7 +441,6 @@ class WholeBodyQpController(LeafSystem):
         sol.failures, sol.solver = int(record[_R["failures"]]), record[_R["solver"]]
         sol.solve_us = record[_R["solve_us"]]
         sol.held = context.get_time() > record[_R["time"]]
-        sol.solve_feasible = bool(record[_R["feasible"]])
         return sol
 
     def _solve(self, context, sol: QpSolution, record: np.ndarray, last_u: np.ndarray) -> None:
@@ -736,15 +730,6 @@ class WholeBodyQpController(LeafSystem):
             out[s] = F[6 * i : 6 * i + 6]
         return out
 
-    def wrenches_feasible(self, sol: QpSolution) -> bool:
-        """True when every stance sole's wrench that ``sol``'s torques imply (at the
-        state of its M, h and Jacobians) is one the ground can give
-        (``stance_wrench_feasible``); False with no stance sole."""
-        wrenches = self.implied_wrenches(sol)
-        return bool(sol.stance) and all(
-            stance_wrench_feasible(wrenches[s], self._mu) for s in sol.stance
-        )
-
     def diagnostics_vector(self, sol: QpSolution) -> np.ndarray:
         """The ``diagnostics`` output (DIAGNOSTIC_NAMES) of one solution."""
         out = np.zeros(len(DIAGNOSTIC_NAMES))
@@ -771,7 +756,6 @@ class WholeBodyQpController(LeafSystem):
         out[_I["qp_solve_failures"]] = sol.failures
         out[_I["qp_solve_us"]] = sol.solve_us
         out[_I["qp_held"]] = float(sol.held)
-        out[_I["qp_solve_feasible"]] = float(sol.solve_feasible)
         for name, value in sol.task.items():
             out[_I[name]] = value
         return out
