@@ -6,9 +6,8 @@
    each persistent where it can be, in both formulations:
    - reduced (the controller's): beta (32 or 16 edge forces), beta >= 0, 30 torque rows;
    - full: [beta; v'] (68 or 52), the 12 or 18 equalities, beta >= 0, 30 torque rows.
-   Solvers: DAQP ``daqp.Model`` updated in place and warm-started, ``daqp.solve``
-   (cold, as the controller solves: a warm start kept outside the Context would couple
-   two simulators of one diagram), OSQP 1.x with one persistent problem (dense sparsity pattern,
+   Solvers: DAQP ``daqp.Model`` updated in place and warm-started (the controller's),
+   ``daqp.solve`` (cold), OSQP 1.x with one persistent problem (dense sparsity pattern,
    ``update(Px, Ax, q, l, u)``, warm-started), quadprog (cold, if installed), Drake
    MathematicalProgram + OsqpSolver with the bindings' coefficients updated in place.
    Reports us per solve (median, p90) and the largest deviation of beta from DAQP's.

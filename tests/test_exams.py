@@ -20,7 +20,7 @@ def test_stand_10_s():
     assert not r["fell"] and r["sim_time_s"] == pytest.approx(10.0)
     assert r["pelvis_height_drift_m"] < 5e-3
     # The default: the whole-body QP (joints by a weak posture task: the CoM task leads)
-    # reading noisy sensors; 0.64 deg measured (0.53 at the former 3 ms cycle).
+    # reading noisy sensors; 0.53 deg measured.
     assert r["max_joint_error_deg"] < 1.0
     assert r["foot_slip_m"] < 1e-3
     assert r["feasible_fraction"] == 1.0
@@ -49,9 +49,7 @@ def test_load_transfer_one_scripted_step():
     # up to a mm outside the sole (measured: 14 of 13001 ticks, -0.8 mm at worst).
     assert r["infeasible_solved_ticks"] == 0
     assert r["infeasible_ticks"] < 0.01 * r["ticks"]
-    # The swing knee lags its target most (2.43 deg measured at the 5 ms cycle, 0.88 on
-    # the exact state; 0.65 at the former 3 ms cycle): the posture task is weak on purpose.
-    assert r["max_joint_error_deg"] < 3.0
+    assert r["max_joint_error_deg"] < 2.0
     assert r["step_length_m"] == pytest.approx(Scenario().load_transfer.step_forward, abs=0.01)
     for side, foot in r["feet"].items():
         # Never pulls on the ground: an unloading sole's force reaches zero (-9e-8 N

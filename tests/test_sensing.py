@@ -14,6 +14,7 @@ from atlas_drake.sensing.sensors import (
     NOISE_SIZE,
     AnkleForceTorque,
     Instruments,
+    SensingCycle,
 )
 from atlas_drake.sim.scenario import Scenario, load_scenario
 from atlas_drake.sim.station import build_station, make_simulator
@@ -76,11 +77,7 @@ def test_instruments_add_each_noise_with_its_level_and_quantise(atlas):
     q = dut.GetOutputPort("joint_positions").Eval(ctx)
     np.testing.assert_allclose(q - atlas.q_nominal[atlas.model.q_index], 2 * config.encoder_noise)
     v = dut.GetOutputPort("joint_velocities").Eval(ctx)
-    # A reading is the mean of the cycle's 1 kHz samples: 5 of them at the 5 ms cycle.
-    assert config.period == 0.005
-    np.testing.assert_allclose(v, 2 * config.velocity_noise / np.sqrt(5.0))
-    gyro = dut.GetOutputPort("imu_angular_velocity").Eval(ctx)
-    np.testing.assert_allclose(gyro - [0.1, -0.2, 0.3], 2 * config.gyro_noise / np.sqrt(5.0))
+    np.testing.assert_allclose(v, 2 * config.velocity_noise)
     f = dut.GetOutputPort("foot_wrenches").Eval(ctx)
     np.testing.assert_allclose(f[3:6], 2 * config.force_noise)
     np.testing.assert_allclose(f[0:3], 2 * config.torque_noise)
@@ -95,8 +92,8 @@ def test_instruments_add_each_noise_with_its_level_and_quantise(atlas):
 def test_the_attitude_drift_is_a_random_walk_in_the_context(atlas):
     config = SensorsConfig(noise_scale=1.0)
     dut, ctx = _instruments(atlas, config, np.ones(NOISE_SIZE))
-    for k in range(4):  # 4 cycles: the drift's update, once a period
-        ctx.SetTime(k * PERIOD)
+    for k in range(12):  # 12 plant steps: 4 cycles
+        ctx.SetTime(k * DT)
         ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
     step = config.attitude_drift * np.sqrt(PERIOD)  # one random-walk step per cycle
     np.testing.assert_allclose(ctx.get_discrete_state().get_vector().get_value(), 4 * step)
@@ -119,11 +116,11 @@ def _estimator(atlas, standing=(True, True), accel=(0.0, 0.0, 9.81)):
 
 
 def _steps(dut, ctx, n):
-    """n sensing cycles: the estimator's update (forced, as the Simulator runs it each
-    period)."""
-    for k in range(n):
-        ctx.SetTime(k * PERIOD)
-        dut.ExecuteForcedEvents(ctx, publish=False)
+    """n sensing cycles: the estimator's update at each of their plant steps."""
+    steps = round(PERIOD / DT)
+    for k in range(n * steps):
+        ctx.SetTime(k * DT)
+        ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).Clone())
     return dut.GetOutputPort("estimated_state").Eval(ctx)
 
 
@@ -182,46 +179,20 @@ def test_model_error_changes_the_simulated_robot_only():
     assert plain.control_plant is plain.plant
 
 
-def test_the_controller_solves_from_the_estimate_made_at_the_same_instant():
-    """At a solve instant the estimator reads the instruments (an unrestricted update)
-    and the controller then solves from that estimate (a discrete update): the
-    Simulator applies unrestricted updates first. 15 ms: a sensing and solve instant
-    with no planner, safety or smoother tick (they tick each 10 ms)."""
-    station = build_station(Scenario())
-    simulator = make_simulator(station)
-    estimator = station.diagram.GetSubsystemByName("estimator")
-    period = Scenario().controller.whole_body_qp.solve_period
-    assert Scenario().sensors.period == period == 0.005
-    simulator.AdvanceTo(0.015)  # the updates at 0.015 s come with the next step
-    root = simulator.get_context()
-    before = (
-        estimator.GetOutputPort("estimated_state").Eval(estimator.GetMyContextFromRoot(root)).copy()
-    )
-    simulator.AdvanceTo(0.0155)
-    controller_context = station.controller.GetMyContextFromRoot(root)
-    used = station.controller.GetInputPort("estimated_state").Eval(controller_context).copy()
-    assert not np.array_equal(used, before)  # a new estimate, made at 0.015 s
-    assert station.controller.recorded_solution(controller_context).held  # t > 0.015
-    sent = station.controller.GetOutputPort("actuation").Eval(controller_context).copy()
-    # The same solve again, at 0.015 s with the estimate now in the context: the same
-    # torques. With the estimate from before (0.010 s) they differ.
-    again = root.Clone()
-    again.SetTime(0.015)
-    mine = station.controller.GetMyMutableContextFromRoot(again)
-    station.controller.ExecuteForcedEvents(mine, publish=False)
-    np.testing.assert_allclose(
-        station.controller.GetOutputPort("actuation").Eval(mine), sent, rtol=1e-6, atol=1e-6
-    )
-    old = station.controller.CreateDefaultContext()
-    old.SetTime(0.015)
-    for name in ("desired_state", "desired_acceleration", "support_mode"):
-        port = station.controller.GetInputPort(name)
-        if port.HasValue(mine):
-            port.FixValue(old, port.Eval(mine))
-    station.controller.GetInputPort("estimated_state").FixValue(old, before)
-    station.controller.ExecuteForcedEvents(old, publish=False)
-    stale = station.controller.GetOutputPort("actuation").Eval(old)
-    assert np.abs(stale - sent).max() > 1e-3  # [N m]
+def test_the_estimate_is_updated_one_plant_step_before_each_controller_cycle(atlas):
+    assert [SensingCycle(0.003, DT).reads_at(k * DT) for k in range(7)] == [
+        False, False, True, False, False, True, False
+    ]  # fmt: skip
+    assert all(SensingCycle(DT, DT).reads_at(k * DT) for k in range(5))  # a 1 kHz cycle
+    # The estimator acts at the reading steps only, on the plant steps' own times.
+    dut, ctx = _estimator(atlas, standing=(False, False), accel=(1.0, 0.0, 9.81))
+    nq = atlas.plant.num_positions()
+    speeds = []
+    for k in range(6):
+        ctx.SetTime(k * DT + 1e-13 * (k % 2))  # a plant step's time, to round-off
+        ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).Clone())
+        speeds.append(dut.GetOutputPort("estimated_state").Eval(ctx)[nq + 3])
+    np.testing.assert_allclose(speeds, [0, 0, PERIOD, PERIOD, PERIOD, 2 * PERIOD], atol=1e-12)
     with pytest.raises(Exception, match="sensors.period .* whole multiple"):
         load_scenario(data="sensors: {period: 0.0025}").validate()
     with pytest.raises(Exception, match="solve_period .* whole multiple of sensors.period"):

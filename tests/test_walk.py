@@ -115,10 +115,9 @@ def _interrupted_walk(tmp_path, monkeypatch, target, attribute, calls: int):
     # Outputs the loggers read while they publish (an interrupt then lands between two
     # loggers' samples), and the Simulator's monitor, at instants drawn once with seed 0.
     [("_calc_status", int(c)) for c in np.random.default_rng(0).integers(2, 400, 2)]
-    # (a QP solve each 5 ms cycle: about 900 in the 1-step walk; the smoother's outputs
-    # at each solve and each logger sample)
-    + [("_solve", int(c)) for c in np.random.default_rng(1).integers(2, 800, 4)]
-    + [("_calc_now", int(c)) for c in np.random.default_rng(2).integers(2, 1200, 2)]
+    # (a QP solve each 3 ms cycle: about 1500 in the 1-step walk)
+    + [("_solve", int(c)) for c in np.random.default_rng(1).integers(2, 1000, 4)]
+    + [("_calc_now", int(c)) for c in np.random.default_rng(2).integers(2, 3000, 2)]
     + [("monitor", 233)],
 )
 def test_an_interrupt_at_any_instant_still_writes_the_run_folder(

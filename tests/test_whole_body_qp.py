@@ -35,16 +35,15 @@ def _make(atlas, scenario=None):
 
 
 def _fix(dut, ctx, x, desired, support):
-    """Fixes the inputs and solves once (what the Simulator does at a solve instant)."""
     dut.GetInputPort("estimated_state").FixValue(ctx, x)
     dut.GetInputPort("desired_state").FixValue(ctx, desired)
     dut.GetInputPort("support_mode").FixValue(ctx, [float(support)])
-    _solve(dut, ctx)
 
 
-def _solve(dut, ctx):
-    """One solve from the context's inputs (the forced update): torques and record."""
-    dut.ExecuteForcedEvents(ctx, publish=False)
+def _step(dut, ctx):
+    """The controller's per-plant-step update (what the Simulator does after a tick): a
+    tick that solved becomes the solve record that later ticks of its cycle hold."""
+    ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
 
 
 def _at_rest(atlas, q=None):
@@ -190,13 +189,13 @@ def test_infeasible_torque_limits_fail_the_solve_hold_the_last_torques_and_count
     _, (F_l, F_r) = _forward_dynamics(atlas, _at_rest(atlas), u, ("left", "right"))
     np.testing.assert_allclose([d["left_f_z"], d["right_f_z"]], [F_l[5], F_r[5]], rtol=1e-9)
     assert d["residual"] != d["residual"]  # NaN: no QP solution this tick
+    _step(dut, ctx)
     assert dut.solve_failures(ctx) == 1
-    # A second solve fails too and is counted.
+    # A second tick fails too and is counted.
     x = _at_rest(atlas)
     x[-1] = 1e-3
     dut.GetInputPort("estimated_state").FixValue(ctx, x)
     ctx.SetTime(scenario.controller.whole_body_qp.solve_period)  # the next cycle
-    _solve(dut, ctx)
     assert _diag(dut.GetOutputPort("diagnostics").Eval(ctx))["qp_solve_failures"] == 2
 
 
@@ -230,44 +229,32 @@ def test_whole_body_qp_is_the_default_and_its_config_is_validated():
     load_scenario(data="controller: {mode: computed_torque, whole_body_qp: {cop_margin: 0.04}}")
 
 
-def test_the_torques_are_solved_each_period_and_held_between(atlas):
-    """On its own in a Simulator (inputs fixed): one solve at initialization, then one at
-    each whole multiple of solve_period; the actuation output is the torques' state,
-    held between, and the diagnostics say so."""
-    from pydrake.systems.analysis import Simulator
-
-    dut, ctx = _make(atlas)
-    period = Scenario().controller.whole_body_qp.solve_period
+def test_solve_period_holds_the_last_solution_between_solves(atlas):
+    scenario = Scenario()
+    scenario.controller.whole_body_qp.solve_period = 0.002
+    dut, ctx = _make(atlas, scenario)
     x = _at_rest(atlas)
-    dut.GetInputPort("estimated_state").FixValue(ctx, x)
-    dut.GetInputPort("desired_state").FixValue(ctx, _hold(atlas))
-    dut.GetInputPort("support_mode").FixValue(ctx, [float(SupportMode.DOUBLE)])
-    assert not dut.GetOutputPort("actuation").Eval(ctx).any()  # nothing solved yet
-    simulator = Simulator(dut, ctx)
-    simulator.AdvanceTo(2.5 * period)
-    assert len(dut.tick_times_us) == 1 + 3  # initialization; 0, 1 and 2 periods
+    _fix(dut, ctx, x, _hold(atlas), SupportMode.DOUBLE)
     diagnostics = dut.GetOutputPort("diagnostics")
-    d = _diag(diagnostics.Eval(ctx))
-    assert d["qp_held"] == 1.0 and d["qp_status"] == 1 and d["feasible"] == 1.0
-    u = dut.GetOutputPort("actuation").Eval(ctx).copy()
-    assert np.abs(u).max() > 10.0  # [N m]: the torques that hold the robot up
+    first = _diag(diagnostics.Eval(ctx))
+    assert first["qp_held"] == 0.0
+    _step(dut, ctx)
     x2 = x.copy()
-    x2[-1] = 0.1  # a new state between solves: the torques stay
+    x2[-1] = 0.1  # a new state 1 ms later: held
     dut.GetInputPort("estimated_state").FixValue(ctx, x2)
-    simulator.AdvanceTo(2.9 * period)
-    np.testing.assert_array_equal(dut.GetOutputPort("actuation").Eval(ctx), u)
-    assert _diag(diagnostics.Eval(ctx))["qp_held"] == 1.0
-    simulator.AdvanceTo(3.5 * period)  # solved again at 3 periods, for the new state
-    assert len(dut.tick_times_us) == 5
-    assert not np.array_equal(dut.GetOutputPort("actuation").Eval(ctx), u)
-    ctx.SetTime(3.0 * period)  # at the solve's own instant: not held
+    ctx.SetTime(0.001)
+    held = _diag(diagnostics.Eval(ctx))
+    assert held["qp_held"] == 1.0
+    assert (
+        held["qp_iterations"] == first["qp_iterations"] and held["com_error"] == first["com_error"]
+    )
+    u_held = dut.GetOutputPort("actuation").Eval(ctx).copy()
+    _step(dut, ctx)
+    ctx.SetTime(0.002)  # a period later: solved again, for the new state
+    dut.GetInputPort("estimated_state").FixValue(ctx, x2)
     assert _diag(diagnostics.Eval(ctx))["qp_held"] == 0.0
-    assert len(dut.stage_times_us) == 5
-    # A support-mode change is solved at once because the planner's period is a whole
-    # multiple of the solve period: the scenario refuses one that is not.
-    with pytest.raises(ScenarioError, match="planner_period .* whole multiple of controller"):
-        load_scenario(data="{controller: {whole_body_qp: {solve_period: 0.003}}, "
-                      "sensors: {period: 0.003}}")  # fmt: skip
+    assert not np.array_equal(dut.GetOutputPort("actuation").Eval(ctx), u_held)
+    assert len(dut.stage_times_us) == 2
 
 
 def test_standing_robot_survives_a_25_n_s_push_on_the_torso():
@@ -352,3 +339,26 @@ def test_stance_wrench_feasibility():
     assert not stance_wrench_feasible(on_toe * [1, 1.001, 1, 1, 1, 1], mu)  # beyond it
     assert stance_wrench_feasible(np.array([0, -hx * 0.005, 0, 0.0035, 0, 0.005]), mu)
     assert not stance_wrench_feasible(np.array([0, 0, 0, 71.0, 0, 100.0]), mu)  # mu
+
+
+def test_solves_fall_on_the_cycle_grid_and_when_the_support_changes(atlas):
+    dut, ctx = _make(atlas)  # the default: a 3 ms cycle
+    assert Scenario().controller.whole_body_qp.solve_period == pytest.approx(0.003)
+    _fix(dut, ctx, _at_rest(atlas), _hold(atlas), SupportMode.DOUBLE)
+    diagnostics = dut.GetOutputPort("diagnostics")
+    held = []
+    for t, mode in [
+        (0.000, SupportMode.DOUBLE),  # solves
+        (0.001, SupportMode.DOUBLE),
+        (0.002, SupportMode.DOUBLE),
+        (0.003, SupportMode.DOUBLE),  # the next cycle: solves
+        (0.004, SupportMode.LEFT),  # the support changed: solves at once
+        (0.005, SupportMode.LEFT),
+        (0.006, SupportMode.LEFT),  # on the grid again, not 3 ms after the change
+    ]:
+        ctx.SetTime(t)
+        dut.GetInputPort("support_mode").FixValue(ctx, [float(mode)])
+        held.append(_diag(diagnostics.Eval(ctx))["qp_held"])
+        _step(dut, ctx)
+    assert held == [0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0]
+    assert len(dut.tick_times_us) == 4  # the solves only

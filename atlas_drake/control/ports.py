@@ -1,33 +1,26 @@
 """The ports every joint controller declares (so the controllers are interchangeable).
 
 Inputs ``estimated_state`` (nq + nv), ``desired_state`` (2 n), ``desired_acceleration``
-(n), ``support_mode`` (1); outputs ``actuation`` (n) and ``diagnostics``
-(``num_diagnostics``). The baselines (computed torque, PD) compute both from one cache
-entry holding the tick's solution (from the time, all inputs and the system's state, if
-any); the whole-body QP keeps its torques in discrete state.
+(n), ``support_mode`` (1); one cache entry holding the tick's solution, computed from the
+time, all inputs and the system's state (if any); outputs ``actuation`` (n) and ``diagnostics``
+(``num_diagnostics``), both from it.
 """
 
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, ValueProducer
 
 
-def declare_controller_inputs(system, nq: int, nv: int, n: int) -> None:
-    """Declares the four inputs on ``system`` and sets ``_state_port``,
-    ``_desired_port``, ``_accel_port`` and ``_mode_port``."""
+def declare_controller_ports(
+    system, nq: int, nv: int, n: int, solution, description: str, num_diagnostics: int
+) -> None:
+    """Declares them on ``system``: sets ``_state_port``, ``_desired_port``,
+    ``_accel_port``, ``_mode_port`` and ``_solution``; ``solution()`` makes a fresh
+    solution value; the system provides ``_calc_solution``, ``_calc_actuation`` and
+    ``_calc_diagnostics``."""
     system._state_port = system.DeclareVectorInputPort(name="estimated_state", size=nq + nv)
     system._desired_port = system.DeclareVectorInputPort(name="desired_state", size=2 * n)
     system._accel_port = system.DeclareVectorInputPort(name="desired_acceleration", size=n)
     system._mode_port = system.DeclareVectorInputPort(name="support_mode", size=1)
-
-
-def declare_controller_ports(
-    system, nq: int, nv: int, n: int, solution, description: str, num_diagnostics: int
-) -> None:
-    """Declares them on ``system`` (a controller that computes its torques each time they
-    are asked for, from its inputs): the inputs (``declare_controller_inputs``) and
-    ``_solution``; ``solution()`` makes a fresh solution value; the system provides
-    ``_calc_solution``, ``_calc_actuation`` and ``_calc_diagnostics``."""
-    declare_controller_inputs(system, nq, nv, n)
     system._solution = system.DeclareCacheEntry(
         description=description,
         value_producer=ValueProducer(

@@ -1,7 +1,7 @@
-"""WholeBodyQpController: one QP a cycle over joint accelerations and contact forces.
+"""WholeBodyQpController: one QP a tick over joint accelerations and contact forces.
 
 The controller of the MIT Atlas team in Drake, IHMC's and TSID's, for this model. Each
-cycle solves, over x = [beta (16 per stance sole); v' (nv = 36)],
+tick solves, over x = [beta (16 per stance sole); v' (nv = 36)],
 
     min  sum_tasks w_i |J_i v' + J'_i v - a_i|^2 + w_q |v'_j - a*_j|^2
          + sum_edges r_e beta_e^2 + w_a |v'|^2
@@ -57,22 +57,21 @@ CoM Jacobian's bias nor v'. (Exact, except that the torque limits then bound bet
 v' following it rather than v' and beta jointly: a smaller feasible set, never an
 infeasible torque.)
 
-Solver: DAQP (a dual active-set solver for dense QPs), set up afresh each solve from the
-persistent buffers of its support mode (no warm start: ``_daqp_solve``;
-``benchmarks/bench_qp.py`` compares it with OSQP, quadprog and Drake's OsqpSolver on the
-same QPs, reduced and full). A failed solve holds the previous
-torques and is counted. ``WholeBodyQpConfig.solve_period`` (default 5 ms, a multiple of
-the plant step) solves once per cycle, at its whole multiples (a periodic discrete
-update); the torques are discrete state, and the ``actuation`` output is that state, held
-between solves. The estimator updates at the same instants just before (an unrestricted
-update: ``sensing.estimator``), so a solve reads the estimate of that instant, and its
-torques act from the next plant step.
+Solver: DAQP (a dual active-set solver for dense QPs), one persistent ``daqp.Model``
+per support mode, updated in place each solve and warm-started from the previous solve's
+active set (``benchmarks/bench_qp.py`` compares it with OSQP, quadprog and Drake's
+OsqpSolver on the same QPs, reduced and full). A failed solve holds the previous
+torques and is counted. ``WholeBodyQpConfig.solve_period`` (default 3 ms, a multiple of
+the plant step) solves once per cycle, at whole multiples of the period and again when
+the support mode changes, and holds the torques in between; the sensing cycle
+(``sensors.period``) updates the estimate one plant step before each solve.
 
 Frames (Drake's monogram notation): W world, P pelvis, T utorso, S a sole frame (origin
 So at the centre of the sole's contact rectangle), Cm the CoM. Spatial vectors are
 ``[rotational; translational]``.
 """
 
+import copy
 import ctypes
 import math
 from collections import deque
@@ -83,12 +82,12 @@ import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus, LeafSystem
 from scipy.linalg.lapack import dgesv, dposv, dpotrf, dtrtrs
 
 from atlas_drake.control.computed_torque import TICK_HISTORY
 from atlas_drake.control.config import ControllerConfig
-from atlas_drake.control.ports import declare_controller_inputs
+from atlas_drake.control.ports import declare_controller_ports
 from atlas_drake.control.wrench import DIAGNOSTIC_NAMES as _BASE_NAMES
 from atlas_drake.control.wrench import (
     FOOT_DIAGNOSTICS,
@@ -139,7 +138,7 @@ QP_DIAGNOSTICS = (
     "swing_sole_error",  # |p_WSo_d - p_WSo| of the swing sole (0 in double support) [m]
     "swing_sole_rotation_error",  # |log(R_WS_d R_WS^T)| of the swing sole [rad]
     "base_residual",  # |M_b v' + h_b - G_b beta| of the QP's solution [N, N m]
-    "qp_held",  # 1 when the torques come from a solve at an earlier time (solve_period) [-]
+    "qp_held",  # 1 when this tick held the last solve's torques (solve_period) [-]
 )
 DIAGNOSTIC_NAMES = tuple(_BASE_NAMES) + QP_DIAGNOSTICS
 _NF = len(FOOT_DIAGNOSTICS)
@@ -147,9 +146,9 @@ _I = {name: i for i, name in enumerate(DIAGNOSTIC_NAMES)}
 
 #: The task errors of a solve (``QpSolution.task``), kept in the solve record.
 TASK_NAMES = QP_DIAGNOSTICS[4:-1]
-#: The solve record (discrete state, beside the torques): the last solve's figures, which
-#: the diagnostics report until the next solve. Scalars, then the TASK_NAMES values.
-_RECORD_SCALARS = ("time", "mode", "failures", "status", "iterations", "solver", "solve_us")
+#: The solve record (discrete state): what a held tick repeats, and what a solve needs
+#: of the last one. Scalars, then the torques u (n) [N m], then the TASK_NAMES values.
+_RECORD_SCALARS = ("cycle", "mode", "failures", "status", "iterations", "solver", "solve_us")
 _R = {name: i for i, name in enumerate(_RECORD_SCALARS)}
 
 
@@ -218,7 +217,7 @@ def _norm(v: np.ndarray) -> float:
 
 
 class _ModeQp:
-    """The persistent reduced QP of one support mode: its buffers.
+    """The persistent reduced QP of one support mode: buffers and a DAQP workspace.
 
     Variables beta (nb = 16 per stance sole) with the simple bounds beta >= 0, then
     the 30 joint rows (two-sided torque limits).
@@ -243,11 +242,11 @@ class _ModeQp:
         self.bl = np.zeros(nb + n_joints)
         self.bu[:nb] = _INF
         self.sense = np.zeros(nb + n_joints, dtype=np.int32)
+        self.model = None  # daqp.Model after the first setup
 
 
 class QpSolution:
-    """What one solve computed, or (``held``) what the record says of the last one;
-    arrays belong to this solution."""
+    """What one tick computed (the cache entry); arrays belong to this solution."""
 
     def __init__(self, num_joints: int):
         self.u = np.zeros(num_joints)  # actuation, actuator order [N m]
@@ -263,8 +262,11 @@ class QpSolution:
         self.Jc = ()  # J_V_WS_S (6, nv) of each stance sole
         self.bias = ()  # J'_S v (6) of each stance sole
         self.task = {}  # task errors (TASK_NAMES -> value)
-        self.held = False  # True when these torques were solved at an earlier time
+        self.held = False  # True when this tick held the last solve (solve_period)
+        self.cycle = -1  # the solve_period cycle of this tick
         self.mode = int(SupportMode.DOUBLE)  # the support mode solved for
+        # A held tick leaves M, h, Jc and bias None: its diagnostics take them at the
+        # tick's own state (the wrench the held torques imply now).
 
 
 class WholeBodyQpController(LeafSystem):
@@ -279,24 +281,20 @@ class WholeBodyQpController(LeafSystem):
     - ``support_mode`` (1): a ``SupportMode`` value (0 both feet, 1 left, 2 right).
 
     Output ports:
-    - ``actuation`` (30): joint torques in actuator order [N m], the discrete state the
-      last solve wrote (held between solves).
+    - ``actuation`` (30): joint torques in actuator order [N m].
     - ``diagnostics`` (``len(DIAGNOSTIC_NAMES)`` = 44): ``control.DIAGNOSTIC_NAMES`` at
-      the same indices (per foot the contact wrench the held torques imply at So in S at
-      the context's state,
+      the same indices (per foot the contact wrench the output torques imply at So in S,
       found by the constrained forward dynamics with the stance soles held, its CoP,
       margins and feasibility; the QP's base residual, overall feasibility, solver 3 =
       QP or 4 = QP failed and the last torques held, clamp count), then
       ``QP_DIAGNOSTICS``: DAQP status, iterations, failure count, solve time and the task
       errors.
 
-    Events: a periodic discrete update each ``solve_period`` (offset 0), one at
-    initialization, and a forced one (``ExecuteForcedEvents``: a solve by hand).
-
-    ``tick_times_us``: wall time of each solve [us]. The torques and the solve record
-    (the solve's time, mode, figures and task errors, the failure count) are the
-    Context's discrete state. Only scratch buffers and the timing records live in this
-    object.
+    ``tick_times_us``: wall time of each tick that solved [us] (a held tick costs
+    about 30 us and is not recorded). What a held tick repeats (the torques, the solve's
+    figures) and the failure count are the Context's discrete state (the solve record).
+    Only the DAQP workspaces (a warm start: the previous solve's active set) and the
+    timing records live in this object.
     """
 
     #: Names of the ``diagnostics`` entries (callers label the trace with them).
@@ -367,36 +365,26 @@ class WholeBodyQpController(LeafSystem):
         self._diag_v = np.full(nv, cfg.acceleration_weight)
         self._diag_v[6 + self._vj] += self._w_q
         self._diag_v[:3] += cfg.pelvis_weight
-        # Discrete state: the torques (the ``actuation`` output, as the plant reads it
-        # each step) and the record of the solve that gave them. One solve per
-        # solve_period, at its whole multiples (a periodic discrete update), and one at
-        # initialization; the torques are held in between.
+        # The solve record (discrete state, _RECORD_SCALARS, u, TASK_NAMES), updated each
+        # plant step from the tick's solution: a solve is held for the rest of its
+        # solve_period cycle (cycle k: k * solve_period <= t < (k + 1) * solve_period)
+        # while the support mode stays. Cycle -1: nothing solved yet.
         self._solve_period = cfg.solve_period
-        self._torques = self.DeclareDiscreteState(n)
-        record = np.zeros(len(_RECORD_SCALARS) + len(TASK_NAMES))
-        record[_R["time"]] = -np.inf  # nothing solved yet
-        self._task_slice = slice(len(_RECORD_SCALARS), len(record))
+        record = np.zeros(len(_RECORD_SCALARS) + n + len(TASK_NAMES))
+        record[_R["cycle"]] = -1.0
+        self._u_slice = slice(len(_RECORD_SCALARS), len(_RECORD_SCALARS) + n)
+        self._task_slice = slice(self._u_slice.stop, len(record))
         self._record = self.DeclareDiscreteState(record)
-        self.DeclareInitializationDiscreteUpdateEvent(self._solve_update)
-        self.DeclarePeriodicDiscreteUpdateEvent(cfg.solve_period, 0.0, self._solve_update)
-        self.DeclareForcedDiscreteUpdateEvent(self._solve_update)  # ExecuteForcedEvents
+        step = plant.time_step() if plant.time_step() > 0.0 else cfg.solve_period
+        self.DeclarePeriodicDiscreteUpdateEvent(step, 0.0, self._update_record)
         self._tolerance = config.feasibility_tolerance
         # FK of q_d: the positions with the pelvis at the world origin (P = W).
         plant.SetPositions(self._context_d, q_nominal)
         plant.SetFreeBodyPose(self._context_d, self._pelvis, RigidTransform())
         self._q_d_full = plant.GetPositions(self._context_d).copy()
 
-        declare_controller_inputs(self, nq, nv, n)
-        self.DeclareStateOutputPort("actuation", self._torques)
-        self.DeclareVectorOutputPort(
-            "diagnostics",
-            BasicVector(len(DIAGNOSTIC_NAMES)),
-            self._calc_diagnostics,
-            prerequisites_of_calc={
-                self.time_ticket(),
-                self.xd_ticket(),
-                self.input_port_ticket(self._state_port.get_index()),
-            },
+        declare_controller_ports(
+            self, nq, nv, n, lambda: QpSolution(n), "whole-body QP solution", len(DIAGNOSTIC_NAMES)
         )
 
     def solve_failures(self, context) -> int:
@@ -405,45 +393,54 @@ class WholeBodyQpController(LeafSystem):
         return int(context.get_discrete_state(self._record).get_value()[_R["failures"]])
 
     # ------------------------------------------------------------------ solve
-    def _solve_update(self, context, discrete_state):
-        """One solve (each solve_period, at initialization, or forced): the torques and
-        the record from the inputs of ``context``."""
+    def _calc_solution(self, context, value) -> None:
         start = perf_counter()
+        sol = value.get_mutable_value()
+        cycle = int(np.floor(context.get_time() / self._solve_period + 1e-6))
+        mode = int(self._mode_port.Eval(context)[0])
+        if mode not in self._qps:
+            mode = int(SupportMode.DOUBLE)
+        record = context.get_discrete_state(self._record).get_value()
+        sol.cycle, sol.mode = cycle, mode
+        if record[_R["cycle"]] == cycle and record[_R["mode"]] == mode:
+            # Within the cycle of the last solve (solve_period > the plant step), and the
+            # support mode unchanged: hold the last solution.
+            self._held(record, mode, sol)
+            return
         for set_threads in self._blas_thread_setters:
             set_threads(1)  # this thread only (see _openblas_local_thread_setters)
-        record = context.get_discrete_state(self._record).get_value()
-        last_u = context.get_discrete_state(self._torques).get_value()
-        sol = QpSolution(self._n)
-        self._solve(context, sol, record, last_u)
-        discrete_state.get_mutable_vector(self._torques).SetFromVector(sol.u)
-        values = np.zeros(len(record))
-        values[_R["time"]] = context.get_time()
-        values[_R["mode"]] = sol.mode
-        values[_R["failures"]] = sol.failures
-        values[_R["status"]], values[_R["iterations"]] = sol.status, sol.iterations
-        values[_R["solver"]], values[_R["solve_us"]] = sol.solver, sol.solve_us
-        values[self._task_slice] = [sol.task[name] for name in TASK_NAMES]
-        discrete_state.get_mutable_vector(self._record).SetFromVector(values)
+        self._solve(context, sol, record)
+        sol.held = False
         self.tick_times_us.append(1e6 * (perf_counter() - start))
-        return EventStatus.Succeeded()
 
-    def recorded_solution(self, context) -> QpSolution:
-        """The last solve of ``context`` as its record keeps it: torques, stance, figures
-        and task errors (no M, h or Jacobians: ``diagnostics`` takes those at the
-        context's own state)."""
-        record = context.get_discrete_state(self._record).get_value()
-        sol = QpSolution(self._n)
-        sol.u = context.get_discrete_state(self._torques).get_value().copy()
-        sol.mode = int(record[_R["mode"]])
-        sol.stance = STANCE_SIDES[SupportMode(sol.mode)]
-        sol.task = dict(zip(TASK_NAMES, record[self._task_slice].tolist(), strict=True))
+    def _held(self, record: np.ndarray, mode: int, sol: QpSolution) -> None:
+        """The solution of a held tick: the record's torques and figures."""
+        sol.u = record[self._u_slice].copy()
+        sol.task = dict(zip(TASK_NAMES, record[self._task_slice], strict=True))
         sol.status, sol.iterations = int(record[_R["status"]]), int(record[_R["iterations"]])
         sol.failures, sol.solver = int(record[_R["failures"]]), record[_R["solver"]]
         sol.solve_us = record[_R["solve_us"]]
-        sol.held = context.get_time() > record[_R["time"]]
-        return sol
+        sol.stance = STANCE_SIDES[SupportMode(mode)]
+        sol.beta, sol.M, sol.h, sol.Jc, sol.bias = np.zeros(0), None, None, (), ()
+        sol.held = True
 
-    def _solve(self, context, sol: QpSolution, record: np.ndarray, last_u: np.ndarray) -> None:
+    def _update_record(self, context, discrete_state):
+        """Each plant step: a tick that solved becomes the record (held ticks keep it)."""
+        sol = self._solution.Eval(context)
+        if not sol.held:
+            record = discrete_state.get_mutable_vector(self._record)
+            values = np.zeros(record.size())
+            values[_R["cycle"]] = sol.cycle
+            values[_R["mode"]] = sol.mode
+            values[_R["failures"]] = sol.failures
+            values[_R["status"]], values[_R["iterations"]] = sol.status, sol.iterations
+            values[_R["solver"]], values[_R["solve_us"]] = sol.solver, sol.solve_us
+            values[self._u_slice] = sol.u
+            values[self._task_slice] = [sol.task[name] for name in TASK_NAMES]
+            record.SetFromVector(values)
+        return EventStatus.Succeeded()
+
+    def _solve(self, context, sol: QpSolution, record: np.ndarray) -> None:
         plant, ctx, cfg, world = self._plant, self._context, self._cfg, self._world
         n = self._n
         x = self._state_port.Eval(context)
@@ -451,7 +448,6 @@ class WholeBodyQpController(LeafSystem):
         mode = int(self._mode_port.Eval(context)[0])
         if mode not in self._qps:
             mode = int(SupportMode.DOUBLE)
-        sol.mode = mode
         stance = STANCE_SIDES[SupportMode(mode)]
         swing = None if len(stance) == 2 else ("left" if stance == ("right",) else "right")
         qp = self._qps[mode]
@@ -602,7 +598,7 @@ class WholeBodyQpController(LeafSystem):
             base = M[:6] @ vdot + h[:6] - G_b @ beta
             com_task = _norm(F_W @ beta / self._mass + self._gravity - a_com)
         else:
-            u = last_u.copy()  # the last torques sent
+            u = record[self._u_slice].copy()  # the last torques sent
             sol.solver = SOLVER_QP_FAILED
             sol.beta = np.zeros(nb)
             base = np.full(6, np.nan)
@@ -626,21 +622,19 @@ class WholeBodyQpController(LeafSystem):
         }
 
     def _daqp_solve(self, qp: _ModeQp):
-        """(x, exit flag, iterations) of the mode's QP, from a fresh DAQP workspace (a
-        cold start, from the empty active set).
-
-        Not warm-started: a workspace kept in this object would start each solve from
-        the active set of the last solve of any context, so two simulators of one
-        diagram would steer each other's solves (they differed in the last bits), and
-        an active set in the Context cannot be handed to DAQP. The cold start costs
-        about 70 us a solve more (measured on the walk: 183 us median against 113)."""
-        model = daqp.Model()
-        model.setup(qp.H, qp.f, qp.A, qp.bu, qp.bl, qp.sense)
-        for key, value in self._daqp_settings.items():
-            model.settings = {key: value}
-        xs, _, flag, info = model.solve()
-        # A copy while the workspace lives: xs is a view of its memory, freed with it.
-        return np.array(xs), int(flag), int(info["iterations"])
+        """(x, exit flag, iterations) of the mode's QP; the workspace persists and starts
+        from the previous solve's active set (a cold set-up after a failure)."""
+        if qp.model is None:
+            qp.model = daqp.Model()
+            qp.model.setup(qp.H, qp.f, qp.A, qp.bu, qp.bl, qp.sense)
+            for key, value in self._daqp_settings.items():
+                qp.model.settings = {key: value}
+        else:
+            qp.model.update(H=qp.H, f=qp.f, A=qp.A, bupper=qp.bu, blower=qp.bl)
+        xs, _, flag, info = qp.model.solve()
+        if flag < 1:
+            qp.model = None  # next tick: a fresh workspace (no stale active set)
+        return xs, int(flag), int(info["iterations"])
 
     def _references(self, desired, X_WS, stance, swing) -> dict:
         """Commanded p_WCm, orientation errors (functions of the measured R) and the swing
@@ -689,13 +683,15 @@ class WholeBodyQpController(LeafSystem):
         return out
 
     # ---------------------------------------------------------------- outputs
+    def _calc_actuation(self, context, output) -> None:
+        output.SetFromVector(self._solution.Eval(context).u)
+
     def _calc_diagnostics(self, context, output) -> None:
-        """The recorded solve, its torques judged at this context's state (the wrench
-        they imply now)."""
-        sol = self.recorded_solution(context)
-        if sol.stance:
+        sol = self._solution.Eval(context)
+        if sol.held and sol.stance:  # the held torques judged at this tick's state
             x = self._state_port.Eval(context)
             self._plant.SetPositionsAndVelocities(self._context, x)
+            sol = copy.copy(sol)  # the cached solution stays as the tick computed it
             sol.M, sol.h, sol.Jc, sol.bias = self._contact_dynamics(x[self._nq :], sol.stance)
         output.SetFromVector(self.diagnostics_vector(sol))
 

@@ -1,7 +1,6 @@
 """StateEstimator: the plant state as the robot knows it, from its instruments.
 
-Each sensing cycle (``config.period``, at its whole multiples, the instants the
-controller solves at: the instruments are read and the estimate updated first):
+Each sensing cycle (``config.period``, at its reading step: ``sensors.SensingCycle``):
 
 1. Orientation R_WP from the IMU's attitude output; angular velocity w_WP = R_WP w_P
    from the gyroscope.
@@ -31,7 +30,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from atlas_drake.robot.contact import SIDES
 from atlas_drake.robot.model import AtlasModel
 from atlas_drake.sensing.config import SensorsConfig
-from atlas_drake.sensing.sensors import GRAVITY_W
+from atlas_drake.sensing.sensors import GRAVITY_W, SensingCycle
 
 # Discrete state layout.
 _P, _V, _ANCHOR_L, _ANCHOR_R, _CONTACT, _VJ = (
@@ -96,12 +95,8 @@ class StateEstimator(LeafSystem):
         self._state = self.DeclareDiscreteState(self._initial_state(self._x0))
         # The output starts at x0 (other systems' initialization events read it).
         self._estimate = self.DeclareDiscreteState(self._x0.copy())
-        # An unrestricted update, so that the controller's solve (a discrete update at the
-        # same instant) reads this estimate: at each time the Simulator applies the
-        # unrestricted updates first, then the discrete ones (the plant steps in the
-        # first group and reads the torques held from before).
-        self.DeclarePeriodicUnrestrictedUpdateEvent(config.period, 0.0, self._update)
-        self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # ExecuteForcedEvents: a cycle
+        self._cycle = SensingCycle(config.period, time_step)
+        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclareStateOutputPort("estimated_state", self._estimate)
 
@@ -125,12 +120,13 @@ class StateEstimator(LeafSystem):
         discrete_state.get_mutable_vector(self._estimate).SetFromVector(start)
         return EventStatus.Succeeded()
 
-    def _update(self, context, state):
+    def _update(self, context, discrete_state):
+        if not self._cycle.reads_at(context.get_time()):
+            return EventStatus.DidNothing()
         s = context.get_discrete_state(self._state).get_value().copy()
         x = self._odometry(context, s, first=False)
-        discrete = state.get_mutable_discrete_state()
-        discrete.get_mutable_vector(self._state).SetFromVector(s)
-        discrete.get_mutable_vector(self._estimate).SetFromVector(x)
+        discrete_state.get_mutable_vector(self._state).SetFromVector(s)
+        discrete_state.get_mutable_vector(self._estimate).SetFromVector(x)
         return EventStatus.Succeeded()
 
     def _odometry(self, context, s: np.ndarray, first: bool) -> np.ndarray:

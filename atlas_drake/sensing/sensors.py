@@ -49,8 +49,6 @@ for _name, _size in NOISE_BLOCKS.items():
     _start += _size
 NOISE_SIZE = _start
 GRAVITY_W = np.array([0.0, 0.0, -9.81])  # [m/s^2]
-#: The sample period of the instruments' white-noise figures (``SensorsConfig``) [s].
-SAMPLE_PERIOD = 1e-3
 
 
 def quaternion_from_vector(theta: np.ndarray) -> np.ndarray:
@@ -153,7 +151,7 @@ class Instruments(LeafSystem):
     - ``foot_normal_forces`` (2): the f_z of ``foot_wrenches`` (left, right) [N].
 
     Discrete state (3): the attitude drift, a rotation vector [rad] (a random walk, one
-    step per sensing cycle ``config.period``, after the estimator's reading).
+    step per sensing cycle ``config.period``, at its reading step: ``SensingCycle``).
 
     The outputs are computed from the inputs when read: the estimator reads them once
     per sensing cycle, the planner reads ``foot_normal_forces`` (touch-down) at its own
@@ -171,15 +169,11 @@ class Instruments(LeafSystem):
         super().__init__()
         self._plant, self._model = plant, model
         k = config.noise_scale
-        # The joint velocities and the IMU's rates are the means of the cycle's 1 kHz
-        # samples (a servo loop and an IMU decimating to the robot's cycle): their white
-        # noise, given per 1 kHz sample, falls by sqrt(cycle / 1 ms).
-        mean = k * np.sqrt(SAMPLE_PERIOD / config.period)
         self._sigma = {
             "q": k * config.encoder_noise,
-            "v": mean * config.velocity_noise,
-            "gyro": mean * config.gyro_noise,
-            "accel": mean * config.accelerometer_noise,
+            "v": k * config.velocity_noise,
+            "gyro": k * config.gyro_noise,
+            "accel": k * config.accelerometer_noise,
             "attitude": k * config.attitude_noise,
             "force": k * config.force_noise,
             "torque": k * config.torque_noise,
@@ -205,7 +199,8 @@ class Instruments(LeafSystem):
         self._accel_port = self.DeclareVectorInputPort("accelerometer", 3)
         self._noise_port = self.DeclareVectorInputPort("noise", NOISE_SIZE)
         self._drift = self.DeclareDiscreteState(3)
-        self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.0, self._update_drift)
+        self._cycle = SensingCycle(config.period, time_step)
+        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update_drift)
         self._readings = self.DeclareCacheEntry(
             description="instrument readings",
             value_producer=ValueProducer(
@@ -234,6 +229,8 @@ class Instruments(LeafSystem):
         return calc
 
     def _update_drift(self, context, discrete_state):
+        if not self._cycle.reads_at(context.get_time()):
+            return EventStatus.DidNothing()
         noise = self._noise_port.Eval(context)[_SLICES["drift"]]
         drift = context.get_discrete_state(self._drift).get_value()
         discrete_state.get_mutable_vector(self._drift).SetFromVector(
@@ -304,6 +301,26 @@ class TrueFootForces(LeafSystem):
         output.SetFromVector([forces[s] for s in SIDES])
 
 
+class SensingCycle:
+    """Which plant steps are reading steps: the last step of each sensing cycle.
+
+    The instruments are read and the estimate updated at t = (k + 1) P - dt (P the
+    cycle ``period``, dt the plant step), so the controller, which solves at whole
+    multiples of its period, reads an estimate one plant step old (as at a 1 kHz cycle).
+    The systems declare their updates at every plant step and act on the reading steps
+    only: a periodic event at offset P - dt would be timed ``offset + k P`` in floating
+    point, a hair off the plant's step times about a third of the time.
+    """
+
+    def __init__(self, period: float, time_step: float):
+        self.time_step = float(time_step)
+        self.steps = max(int(round(period / time_step)), 1)  # plant steps a cycle
+
+    def reads_at(self, time: float) -> bool:
+        """True when the plant step at ``time`` [s] is a reading step."""
+        return (int(round(time / self.time_step)) + 1) % self.steps == 0
+
+
 def add_sensors(
     builder: DiagramBuilder,
     plant: MultibodyPlant,
@@ -315,7 +332,7 @@ def add_sensors(
     """Adds the IMU, the noise source and the ``Instruments`` (named ``instruments``),
     connected to the plant; returns the Instruments.
 
-    The sensing cycle is ``config.period``; ``nominal_plant`` (the
+    The sensing cycle is ``config.period`` (``SensingCycle``); ``nominal_plant`` (the
     robot's own model; default ``plant``) gives the feet's masses the force-torque
     sensors compensate."""
     pelvis = model.pelvis(plant)

@@ -183,10 +183,10 @@ class Scenario:
             f"plant_config.time_step ({step:g} s)",
         )
         check(
-            _is_multiple(self.gait.planner_period, self.safety.update_period),
-            f"gait.planner_period ({self.gait.planner_period:g} s) must be a whole multiple "
-            f"of safety.update_period ({self.safety.update_period:g} s): the check at the "
-            "instant of each proposal judges it",
+            abs(2.0 * self.safety.update_period - self.gait.planner_period) <= 1e-12,
+            f"safety.update_period ({self.safety.update_period:g} s) must be half of "
+            f"gait.planner_period ({self.gait.planner_period:g} s): the planner reads the "
+            "verdict on its proposal at its next tick",
         )
         noisy, qp = self.sensors.mode != "perfect", self.controller.mode == "whole_body_qp"
         period, solve = self.sensors.period, self.controller.whole_body_qp.solve_period
@@ -204,12 +204,6 @@ class Scenario:
             not (noisy and qp) or _is_multiple(solve, period),
             f"controller.whole_body_qp.solve_period ({solve:g} s) must be a whole multiple "
             f"of sensors.period ({period:g} s): each solve reads a fresh estimate",
-        )
-        check(
-            not qp or _is_multiple(self.gait.planner_period, solve),
-            f"gait.planner_period ({self.gait.planner_period:g} s) must be a whole multiple "
-            f"of controller.whole_body_qp.solve_period ({solve:g} s): a support-mode change "
-            "is solved at the instant it is made",
         )
         margin, band = self.controller.whole_body_qp.cop_margin, self.safety.penalty_band_width
         check(
