@@ -1,11 +1,14 @@
 """All of the walk's state lives in the Context: two simulators of one diagram share
 nothing, and a re-initialised simulator repeats its first run."""
 
+import copy
+
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
 from atlas_drake.planning.agents import make_agents
+from atlas_drake.planning.planner import Learners
 from atlas_drake.sim.scenario import Scenario
 from atlas_drake.sim.station import build_station
 from atlas_drake.sim.walk_diagram import walk_targets
@@ -96,3 +99,22 @@ def test_a_reinitialised_simulator_repeats_its_first_run(station):
     _reset(station, simulator, seed=0)
     simulator.AdvanceTo(DURATION)
     assert _same(_outcome(station, simulator), first)
+
+
+def test_learners_copied_on_write_never_change_each_other():
+    """The planner's ``Learners`` (its abstract state, copied at each of its updates)
+    share the agents and the generator until either side asks for them; then it copies
+    them first, so a learning step or a random draw on one never reaches the other."""
+    agents, rng = _learners(0)
+    original = Learners(agents, rng)
+    copied = copy.deepcopy(original)
+    before = original.agents["double"].weights
+    copied.agents["double"].update(0, 0, 1.0, 1, False)
+    assert copied.agents["double"].weights != before
+    assert original.agents["double"].weights == before
+    later = copy.deepcopy(copied)
+    draw = copied.rng.random()
+    assert later.rng.random() == draw  # the same generator state, not the same generator
+    assert copied.rng.random() != draw
+    original.agents["double"].update(0, 1, -1.0, 2, True)
+    assert later.agents["double"].weights == copied.agents["double"].weights

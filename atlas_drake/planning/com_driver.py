@@ -75,12 +75,13 @@ class ComDriver:
         }
 
     # -- the tick --------------------------------------------------------------
-    def drive(self, plan: Plan, status, stance, agents: dict, rng: np.random.Generator) -> bool:
+    def drive(self, plan: Plan, status, stance, learners) -> bool:
         """One planner tick of the acting agent; True once the goal is reached.
 
         ``status``: the safety status (``SafetyStatus``); ``stance``: the stance sides;
-        ``agents``: name -> ApproximateQAgent (updated in place: they are the Context's
-        copies); ``rng``: the planner's generator (from the Context).
+        ``learners``: the Context's copy of the planner's ``Learners``: its ``agents``
+        (name -> ApproximateQAgent, updated in place) and ``rng`` (the planner's
+        generator), asked for only when an action ends (a copy on write).
 
         An action is a compass move of one grid unit (``action_unit``), the
         displacement unit of the scaled training world, executed as ``com_increment``
@@ -117,7 +118,7 @@ class ComDriver:
             s_next = self._agent_state(plan, stance)
             if not macro.reverse:
                 reward = transition_reward(s_next == GOAL and not punished, punished)
-                agents[plan.agent].update(
+                learners.agents[plan.agent].update(
                     macro.state, macro.action, reward, PENALTY if punished else s_next, punished
                 )
                 plan.reward = reward
@@ -141,7 +142,8 @@ class ComDriver:
             )
             self._start_action(plan, s_next, toward_goal, reverse=True)
             return False
-        self._start_action(plan, s_next, agents[plan.agent].act(s_next, rng))
+        agent = learners.agents[plan.agent]
+        self._start_action(plan, s_next, agent.act(s_next, learners.rng))
         return False
 
     def in_goal(self, plan: Plan, q: np.ndarray) -> bool:

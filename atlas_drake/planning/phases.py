@@ -40,8 +40,8 @@ The agents' compass frame (``Plan.heading``) is the planned heading of the goal 
 world, in the straight walk (``planning.com_driver``).
 
 ``GaitCycle.advance`` changes the plan value it is given (a fresh copy made by the
-planner system) and nothing else: the agents and the generator it is passed are the
-Context's.
+planner system) and nothing else: the learners it is passed (``planner.Learners``: the
+agents and the generator) are the Context's.
 """
 
 import copy
@@ -100,11 +100,11 @@ class GaitCycle:
         self._pelvis_z = pelvis_z
         self._back = view.model.groups["back"]
 
-    def advance(self, plan: Plan, t: float, fallen: bool, status, swing_forces, agents, rng):
+    def advance(self, plan: Plan, t: float, fallen: bool, status, swing_forces, learners):
         """One tick: ``plan`` (a fresh copy) moves on. ``fallen``: the safety system saw
         a fall; ``status``: its ``SafetyStatus``; ``swing_forces()``: side -> ground
-        normal force [N] (evaluated only in SWING). The measured state is already in
-        the view."""
+        normal force [N] (evaluated only in SWING); ``learners``: the Context's
+        ``planner.Learners``. The measured state is already in the view."""
         plan.pending = copy.copy(plan.pending)
         plan.action, plan.reward = -1, 0.0
         cfg = self._config
@@ -116,11 +116,11 @@ class GaitCycle:
             if t >= plan.phase_start + cfg.settle_duration:
                 self._start_shift(plan, t, final=len(plan.footsteps) == 0)
         elif phase in (GaitPhase.SHIFT, GaitPhase.FINAL_SHIFT):
-            self._shift_tick(plan, t, status, agents, rng)
+            self._shift_tick(plan, t, status, learners)
         elif phase == GaitPhase.CONVERGE:
             self._converge_tick(plan, t)
         elif phase == GaitPhase.SWING:
-            self._swing_tick(plan, t, status, swing_forces, agents, rng)
+            self._swing_tick(plan, t, status, swing_forces, learners)
         elif phase == GaitPhase.REANCHOR:
             q = plan.q_cmd.copy()
             q[self._view.model.q_index] = plan.reanchor.eval(t)[0]
@@ -191,8 +191,8 @@ class GaitCycle:
         self._driver.begin_episode(plan, "double", t)
         plan.phase_start = t
 
-    def _shift_tick(self, plan: Plan, t: float, status, agents, rng):
-        if self._driver.drive(plan, status, BOTH, agents, rng):
+    def _shift_tick(self, plan: Plan, t: float, status, learners):
+        if self._driver.drive(plan, status, BOTH, learners):
             self._driver.end_episode(plan, t, reached=True)
             plan.phase, plan.phase_start = GaitPhase.CONVERGE, t
         elif t > plan.phase_start + self._config.episode_timeout:
@@ -245,7 +245,7 @@ class GaitCycle:
         plan.phase, plan.phase_start = GaitPhase.SWING, t
         plan.agent, plan.pending = None, None
 
-    def _swing_tick(self, plan: Plan, t: float, status, swing_forces, agents, rng):
+    def _swing_tick(self, plan: Plan, t: float, status, swing_forces, learners):
         cfg, model = self._config, self._view.model
         stance = plan.goal_kind
         swing = other_side(stance)
@@ -274,7 +274,7 @@ class GaitCycle:
         ):
             if plan.agent != agent_name:
                 self._driver.begin_episode(plan, agent_name, t)
-            if self._driver.drive(plan, status, (stance,), agents, rng):
+            if self._driver.drive(plan, status, (stance,), learners):
                 self._driver.end_episode(plan, t, reached=True)
                 plan.agent = None
         if touched_down(plan.swing_force, self.touchdown_force, plan.put_down or landing):

@@ -41,17 +41,42 @@ PlannerStatus = namedview("PlannerStatus", PLANNER_STATUS_NAMES)
 
 class Learners:
     """The agents (name -> ApproximateQAgent) and the generator of the planner's random
-    choices: abstract state of the planner, copied with the Context."""
+    choices: abstract state of the planner, copied with the Context.
+
+    Copy on write: the framework copies the planner's state at every tick (an
+    unrestricted update works on a copy), and the agents change only when an action
+    ends. A copy therefore shares the agents and the generator with its original, and
+    whichever of the two is then asked for them (``agents``, ``rng``) copies them first.
+    """
 
     def __init__(self, agents: dict, rng: np.random.Generator):
-        self.agents, self.rng = agents, rng
+        self._agents, self._rng, self._shared = agents, rng, False
 
     def __deepcopy__(self, memo):
-        # The framework copies the planner's state at every update (an unrestricted
-        # update works on a copy): copy the agents' lists of numbers as flat lists
-        # (their items are immutable), 20x cheaper than a generic deep copy.
-        agents = {name: _copy_agent(agent, memo) for name, agent in self.agents.items()}
-        return Learners(agents, copy_generator(self.rng))
+        self._shared = True  # neither may now change what the other holds
+        copied = Learners(self._agents, self._rng)
+        copied._shared = True
+        return copied
+
+    def _own(self) -> None:
+        if self._shared:
+            # The agents' lists of numbers are copied as flat lists (their items are
+            # immutable), 20x cheaper than a generic deep copy.
+            self._agents = {name: _copy_agent(a, {}) for name, a in self._agents.items()}
+            self._rng = copy_generator(self._rng)
+            self._shared = False
+
+    @property
+    def agents(self) -> dict:
+        """name -> ApproximateQAgent, this value's own (changing them changes no copy)."""
+        self._own()
+        return self._agents
+
+    @property
+    def rng(self) -> np.random.Generator:
+        """The planner's generator, this value's own."""
+        self._own()
+        return self._rng
 
 
 def copy_generator(rng: np.random.Generator) -> np.random.Generator:
@@ -178,7 +203,9 @@ class GaitPlanner(LeafSystem):
         return self.plan(context).message
 
     def agents(self, context) -> dict:
-        """name -> ApproximateQAgent in a (planner) context, as they have learned so far."""
+        """name -> ApproximateQAgent in a (planner) context, as they have learned so far:
+        the Context's own objects, to read (a clone of the context may share them until
+        either side's planner writes: ``Learners`` is copied on write)."""
         return context.get_abstract_state(int(self._learners)).get_value().agents
 
     def set_learners(self, context, agents: dict, rng: np.random.Generator) -> None:
@@ -233,8 +260,7 @@ class GaitPlanner(LeafSystem):
                 status.fallen > 0.5,
                 status,
                 lambda: self._swing_forces(context),
-                learners.agents,
-                learners.rng,
+                learners,
             )
         except PostureError as e:
             # A swing, re-anchor or base placement with no solution: stop and stand.
