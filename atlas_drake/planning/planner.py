@@ -204,8 +204,8 @@ class GaitPlanner(LeafSystem):
 
     def agents(self, context) -> dict:
         """name -> ApproximateQAgent in a (planner) context, as they have learned so far:
-        the Context's own objects, to read (a clone of the context may share them until
-        either side's planner writes: ``Learners`` is copied on write)."""
+        the Context's own objects (``Learners.agents`` first copies any a clone of the
+        context still shares), so changing them changes this context's learners only."""
         return context.get_abstract_state(int(self._learners)).get_value().agents
 
     def set_learners(self, context, agents: dict, rng: np.random.Generator) -> None:
