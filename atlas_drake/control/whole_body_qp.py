@@ -95,7 +95,7 @@ from atlas_drake.control.wrench import (
     friction_pyramid_wrenches,
 )
 from atlas_drake.robot.contact import SIDES, SOLE, STANCE_SIDES, SupportMode
-from atlas_drake.robot.model import AtlasModel, level_pose
+from atlas_drake.robot.model import AtlasModel, level_rotation
 
 _kV = JacobianWrtVariable.kV
 _ZERO3 = np.zeros(3)
@@ -496,7 +496,9 @@ class WholeBodyQpController(LeafSystem):
         if swing is not None:
             J_sw = jac(ctx, _kV, soles[swing], _ZERO3, world, world)
             b_sw = bias(ctx, _kV, soles[swing], _ZERO3, world, world).get_coeffs()
-        X_WS = {s: soles[s].CalcPoseInWorld(ctx) for s in SIDES}
+        X_WS = [soles[s].CalcPoseInWorld(ctx) for s in SIDES]
+        R_WS = {s: X.rotation().matrix() for s, X in zip(SIDES, X_WS, strict=True)}
+        p_WS = {s: X.translation() for s, X in zip(SIDES, X_WS, strict=True)}
         p_com = plant.CalcCenterOfMassPositionInWorld(ctx, self._instances)
         v_com = plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx, self._instances)
         R_WP = plant.EvalBodyPoseInWorld(ctx, self._pelvis).rotation().matrix()
@@ -504,8 +506,8 @@ class WholeBodyQpController(LeafSystem):
 
         stamps.append(perf_counter())
         # ---- Commanded task values: FK of q_d, anchored at the stance soles.
-        weights = _load_shares(X_WS, stance, p_com)  # of the measured CoM: the forces'
-        ref = self._references(desired, X_WS, stance, swing)
+        weights = _shares_between(p_WS["left"], p_WS["right"], p_com, stance)  # the forces'
+        ref = self._references(desired, R_WS, p_WS, stance, swing)
         anchors = ref["anchors"]  # of the desired posture's CoM: the references
         # Desired velocities: v_d with the base velocity that keeps each anchor sole
         # still (blended like the anchors); the CoM's from the plant at those velocities.
@@ -537,9 +539,8 @@ class WholeBodyQpController(LeafSystem):
         fv[:3] += cfg.pelvis_weight * a_P
         e_sw = np.zeros(6)
         if swing is not None:
-            X = X_WS[swing]
-            e_sw[:3] = rotation_error(ref["R_WSw"] @ X.rotation().matrix().T)
-            e_sw[3:] = ref["p_WSw"] - X.translation()
+            e_sw[:3] = rotation_error(ref["R_WSw"] @ R_WS[swing].T)
+            e_sw[3:] = ref["p_WSw"] - p_WS[swing]
             V_err = J_sw @ (vd - v)
             a_sw = np.concatenate(
                 [
@@ -591,7 +592,7 @@ class WholeBodyQpController(LeafSystem):
         H[:] = G_b.T @ (Sb[mc - 6 :] @ G_b)
         f[:] = -(G_b.T @ lam0[mc - 6 :])
         # CoM: m a_com = F_W beta + m g (Newton), cost 1/2 w |F_W beta / m + g - a_c|^2.
-        F_W = np.hstack([X_WS[s].rotation().matrix() @ self._E[3:] for s in stance])
+        F_W = np.hstack([R_WS[s] @ self._E[3:] for s in stance])
         w_m = cfg.com_weight / self._mass
         H += (w_m / self._mass) * (F_W.T @ F_W)
         f += w_m * (F_W.T @ (self._gravity - a_com))
@@ -670,7 +671,7 @@ class WholeBodyQpController(LeafSystem):
             qp.model = None  # next tick: a fresh workspace (no stale active set)
         return xs, int(flag), int(info["iterations"])
 
-    def _references(self, desired, X_WS, stance, swing) -> dict:
+    def _references(self, desired, R_WS, p_WS, stance, swing) -> dict:
         """Commanded p_WCm, orientation errors (functions of the measured R) and the swing
         sole's pose, by FK of q_d with the base anchored at the stance soles, each made
         level (``robot.model.level_pose``: the measured origin and heading, flat).
@@ -686,22 +687,24 @@ class WholeBodyQpController(LeafSystem):
         q[self._qi] = desired[: self._n]
         plant.SetPositions(ctx, q)
         p_PCm = plant.CalcCenterOfMassPositionInWorld(ctx, self._instances)
-        X_PS = {s: self._soles[s].CalcPoseInWorld(ctx) for s in SIDES}
+        X_PS = [self._soles[s].CalcPoseInWorld(ctx) for s in SIDES]
+        R_PS = {s: X.rotation().matrix() for s, X in zip(SIDES, X_PS, strict=True)}
+        p_PS = {s: X.translation() for s, X in zip(SIDES, X_PS, strict=True)}
         R_PT = plant.EvalBodyPoseInWorld(ctx, self._torso).rotation().matrix()
-        weights = _shares_between(
-            X_PS["left"].translation(), X_PS["right"].translation(), p_PCm, stance
-        )
+        weights = _shares_between(p_PS["left"], p_PS["right"], p_PCm, stance)
         p_WCm = np.zeros(3)
         R_WP_d = []  # (weight, R_WP_d) per anchor
-        X_WP_main = None
+        X_WP_main = None  # (R_WP, p_WP) of the main anchor
         for s, w in weights.items():
             if w <= 0.0:
                 continue
-            X_WP = level_pose(X_WS[s]) @ X_PS[s].inverse()
-            p_WCm += w * (X_WP @ p_PCm)
-            R_WP_d.append((w, X_WP.rotation().matrix()))
+            # X_WP = level(X_WS) X_PS^-1, as numpy arrays.
+            R_WP = level_rotation(R_WS[s]) @ R_PS[s].T
+            p_WP = p_WS[s] - R_WP @ p_PS[s]
+            p_WCm += w * (R_WP @ p_PCm + p_WP)
+            R_WP_d.append((w, R_WP))
             if X_WP_main is None or w > 0.5:
-                X_WP_main = X_WP
+                X_WP_main = (R_WP, p_WP)
 
         def e_P(R_WP):
             return sum(w * rotation_error(R @ R_WP.T) for w, R in R_WP_d)
@@ -711,9 +714,9 @@ class WholeBodyQpController(LeafSystem):
 
         out = {"p_WCm": p_WCm, "e_P": e_P, "e_T": e_T, "anchors": weights}
         if swing is not None:
-            X_WSw = X_WP_main @ X_PS[swing]
-            out["p_WSw"] = X_WSw.translation()
-            out["R_WSw"] = X_WSw.rotation().matrix()
+            R_WP, p_WP = X_WP_main
+            out["p_WSw"] = R_WP @ p_PS[swing] + p_WP
+            out["R_WSw"] = R_WP @ R_PS[swing]
         return out
 
     # ---------------------------------------------------------------- outputs
@@ -789,12 +792,6 @@ class WholeBodyQpController(LeafSystem):
         if len(sol.task):
             out[_TASK_SLICE] = sol.task
         return out
-
-
-def _load_shares(X_WS: dict, stance: tuple, p_com: np.ndarray) -> dict:
-    """side -> load share of each stance foot: in double support where the CoM's ground
-    projection lies from the right sole centre (left share 0) to the left one (1)."""
-    return _shares_between(X_WS["left"].translation(), X_WS["right"].translation(), p_com, stance)
 
 
 def _shares_between(pl, pr, p_com, stance: tuple) -> dict:
