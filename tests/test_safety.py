@@ -416,7 +416,7 @@ def test_non_sole_geometry_ids(atlas):
     assert "pelvis_collision" in names and "l_lleg_collision" in names
     assert not any(n.startswith(("l_foot_sole_", "r_foot_sole_")) for n in names)
     # The default (every collision geometry off the feet) is the same set for this model.
-    assert SupportPolygonSafety(plant, model)._body_ids == ids
+    assert SupportPolygonSafety(plant, model)._body_ids == {i.get_value() for i in ids}
 
 
 def test_unactuated_robot_falls_and_the_simulation_stops():

@@ -36,15 +36,20 @@ def non_foot_geometry_ids(plant: MultibodyPlant, model: AtlasModel) -> set:
     return out
 
 
-def body_touches(contact_results, body_ids: set) -> bool:
-    """True when a contact pair of ``contact_results`` involves one of ``body_ids``."""
+def body_touches(contact_results, body_id_values: set) -> bool:
+    """True when a contact pair of ``contact_results`` involves one of the geometries
+    whose ``GeometryId.get_value()`` is in ``body_id_values`` (ints hash in C, where a
+    set of GeometryIds calls back into the bindings for each lookup)."""
     for i in range(contact_results.num_point_pair_contacts()):
         pair = contact_results.point_pair_contact_info(i).point_pair()
-        if pair.id_A in body_ids or pair.id_B in body_ids:
+        if pair.id_A.get_value() in body_id_values or pair.id_B.get_value() in body_id_values:
             return True
     for i in range(contact_results.num_hydroelastic_contacts()):
         surface = contact_results.hydroelastic_contact_info(i).contact_surface()
-        if surface.id_M() in body_ids or surface.id_N() in body_ids:
+        if (
+            surface.id_M().get_value() in body_id_values
+            or surface.id_N().get_value() in body_id_values
+        ):
             return True
     return False
 

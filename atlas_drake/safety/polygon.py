@@ -83,7 +83,10 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
 
 
 def support_polygon(sole_polygons: list) -> np.ndarray:
-    """(k, 2) support polygon: the convex hull of the stance soles' polygons, CCW."""
+    """(k, 2) support polygon: the convex hull of the stance soles' polygons, CCW (one
+    sole's polygon is its own hull: ``sole_polygon`` lists it counter-clockwise)."""
+    if len(sole_polygons) == 1:
+        return np.asarray(sole_polygons[0], dtype=float)
     return convex_hull(np.vstack(sole_polygons))
 
 

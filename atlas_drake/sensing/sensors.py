@@ -186,30 +186,36 @@ class Instruments(LeafSystem):
         self._drift = self.DeclareDiscreteState(3)
         self._cycle = SensingCycle(config.period, time_step)
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update_drift)
-        self._readings = self.DeclareCacheEntry(
-            description="instrument readings",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make({}), calc=self._calc_readings
-            ),
-            prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()},
-        )
-        ticket = {self._readings.ticket()}
-        for name, size in (
-            ("joint_positions", 30),
-            ("joint_velocities", 30),
-            ("imu_angular_velocity", 3),
-            ("imu_linear_acceleration", 3),
-            ("imu_orientation", 4),
-            ("foot_wrenches", 12),
-            ("foot_normal_forces", 2),
+        # Two cache entries: the foot sensors alone are read more often (the planner's
+        # touch-down test, at its own rate) than the encoders and the IMU.
+        readings = {}
+        for label, calc in (("encoder and IMU", self._calc_body), ("foot", self._calc_feet)):
+            readings[calc] = self.DeclareCacheEntry(
+                description=f"{label} readings",
+                value_producer=ValueProducer(allocate=lambda: AbstractValue.Make({}), calc=calc),
+                prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()},
+            )
+        for name, size, calc in (
+            ("joint_positions", 30, self._calc_body),
+            ("joint_velocities", 30, self._calc_body),
+            ("imu_angular_velocity", 3, self._calc_body),
+            ("imu_linear_acceleration", 3, self._calc_body),
+            ("imu_orientation", 4, self._calc_body),
+            ("foot_wrenches", 12, self._calc_feet),
+            ("foot_normal_forces", 2, self._calc_feet),
         ):
+            entry = readings[calc]
             self.DeclareVectorOutputPort(
-                name, BasicVector(size), self._output(name), prerequisites_of_calc=ticket
+                name,
+                BasicVector(size),
+                self._output(entry, name),
+                prerequisites_of_calc={entry.ticket()},
             )
 
-    def _output(self, name: str):
+    @staticmethod
+    def _output(entry, name: str):
         def calc(context, output):
-            output.SetFromVector(self._readings.Eval(context)[name])
+            output.SetFromVector(entry.Eval(context)[name])
 
         return calc
 
@@ -223,7 +229,8 @@ class Instruments(LeafSystem):
         )
         return EventStatus.Succeeded()
 
-    def _calc_readings(self, context, value):
+    def _calc_body(self, context, value):
+        """The encoders' and the IMU's readings."""
         sigma = self._sigma
         x = self._state_port.Eval(context)
         noise = self._noise_port.Eval(context)
@@ -235,7 +242,18 @@ class Instruments(LeafSystem):
         accel = self._accel_port.Eval(context) + sigma["accel"] * noise[_SLICES["accel"]]
         drift = context.get_discrete_state(self._drift).get_value()
         error = drift + sigma["attitude"] * noise[_SLICES["attitude"]]
-        attitude = _attitude_reading(x[:4].tolist(), error.tolist())
+        value.set_value(
+            {
+                "joint_positions": q,
+                "joint_velocities": v,
+                "imu_angular_velocity": gyro,
+                "imu_linear_acceleration": accel,
+                "imu_orientation": _attitude_reading(x[:4].tolist(), error.tolist()),
+            }
+        )
+
+    def _calc_feet(self, context, value):
+        """The foot force-torque sensors' readings."""
         reactions = self._reaction_port.Eval(context)
         poses = self._poses_port.Eval(context)
         wrenches = np.empty(12)
@@ -243,18 +261,8 @@ class Instruments(LeafSystem):
             wrenches[6 * i : 6 * i + 6] = ankle.ground_wrench_S(
                 reactions[ankle.joint_index], poses[ankle.foot_index]
             )
-        wrenches += self._wrench_sigma * noise[_SLICES["wrench"]]
-        value.set_value(
-            {
-                "joint_positions": q,
-                "joint_velocities": v,
-                "imu_angular_velocity": gyro,
-                "imu_linear_acceleration": accel,
-                "imu_orientation": attitude,
-                "foot_wrenches": wrenches,
-                "foot_normal_forces": wrenches[[5, 11]],
-            }
-        )
+        wrenches += self._wrench_sigma * self._noise_port.Eval(context)[_SLICES["wrench"]]
+        value.set_value({"foot_wrenches": wrenches, "foot_normal_forces": wrenches[[5, 11]]})
 
 
 def _attitude_reading(q_WP: list, error: list) -> np.ndarray:
