@@ -14,8 +14,8 @@
 2. The controller's tick by stage (``WholeBodyQpController.stage_times_us``), medians.
 3. ``walk_over_plant_ratio``: wall time of a closed-loop 2-step walk (seed 0, 14 s
    simulated) over the plant alone (implicit PD actuators holding the nominal posture)
-   simulating the same time with the same step (run before and after the walk: their
-   mean, ``bench_walk.walk_ratio``), for each ``--modes`` entry
+   simulating the same time with the same step (the two in turns of 0.5 s simulated,
+   ``bench_walk.walk_ratio``), for each ``--modes`` entry
    (``whole_body_qp``, ``whole_body_qp@2`` = solve period 2 ms, ``computed_torque``),
    all in this run; and the same ratio of CPU (process) times, steadier when the
    machine is shared.

@@ -95,9 +95,9 @@ def closed_loop(scenario: Scenario, duration: float) -> dict:
     }
 
 
-def plant_only(scenario: Scenario, duration: float) -> dict:
-    """The plant with implicit PD actuators holding the nominal posture."""
-    start = time.perf_counter()
+def plant_only_simulator(scenario: Scenario):
+    """(simulator, state logger, model, q_d) of the plant alone: implicit PD actuators
+    holding the nominal posture, initialised at it."""
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(scenario.plant_config, builder)
     model = add_atlas(
@@ -129,6 +129,13 @@ def plant_only(scenario: Scenario, duration: float) -> dict:
     plant.SetPositions(plant_context, q_nominal)
     plant.SetVelocities(plant_context, np.zeros(plant.num_velocities()))
     simulator.Initialize()
+    return simulator, logger, model, q_d
+
+
+def plant_only(scenario: Scenario, duration: float) -> dict:
+    """The plant with implicit PD actuators holding the nominal posture."""
+    start = time.perf_counter()
+    simulator, logger, model, q_d = plant_only_simulator(scenario)
     build = time.perf_counter() - start
     start, cpu = time.perf_counter(), time.process_time()
     simulator.AdvanceTo(duration)

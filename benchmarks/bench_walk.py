@@ -2,10 +2,10 @@
 
 One run measures both: the closed-loop 2-step walk (seed 0, default scenario: the
 whole-body QP on noisy sensors) simulating 14 s, and the plant alone simulating the same
-time with the same step, once just before the walk and once just after (the ratio is
-to their mean, so a machine drifting through the run moves both sides alike); also the
-same walk on the exact state (``:perfect``) and with the computed-torque baseline, for
-comparison. Reports wall and CPU (process) ratios and the controller's tick median.
+time with the same step, the two advancing in turns of 0.5 s of simulated time (so a
+machine drifting through the run moves both sides alike); also the same walk on the
+exact state (``:perfect``) and with the computed-torque baseline, for comparison.
+Reports wall and CPU (process) ratios and the controller's tick median.
 
 Usage: ``python benchmarks/bench_walk.py [--json] [--modes whole_body_qp ...]``.
 """
@@ -28,13 +28,23 @@ from atlas_drake.sim.station import make_simulator  # noqa: E402
 #: Simulated time of the walk ratio [s]: a 2-step walk of the default scenario (seed 0)
 #: takes about 13.5 s to walk both steps and stand.
 WALK_SIM_TIME = 14.0
+#: The walk and the plant alone advance in turns of this much simulated time [s], so that
+#: both run on the machine as it is in the same few seconds (``walk_ratio``).
+CHUNK_SIM_TIME = 0.5
 
 
 def walk_ratio(mode: str) -> dict:
     """A 2-step walk (seed 0, pre-trained agents) for ``WALK_SIM_TIME`` against the plant
-    alone for the same time and step, run before and after the walk (the mean of the
-    two); wall and CPU (process) time of AdvanceTo only. On a shared, loaded machine
-    the CPU-time ratio is the steadier figure."""
+    alone for the same time and step; wall and CPU (process) time of AdvanceTo only.
+
+    The two simulations advance in turns of ``CHUNK_SIM_TIME`` (the walk first in even
+    turns, the plant first in odd ones), and each side's times are summed. Run one after
+    the other instead (the plant alone before and after a 40 s walk), the same code's
+    ratio ranged from 2.1 to 3.2 on this shared 2-core machine, whose speed drifts
+    within a minute and moves the plant's C++ and the controllers' Python differently;
+    in turns, both see the same machine."""
+    from bench_standing import plant_only_simulator
+
     from atlas_drake.exams import _walk_station
 
     label = mode  # as asked: with its ":perfect" or "@N" suffix
@@ -52,12 +62,21 @@ def walk_ratio(mode: str) -> dict:
         scenario.controller.mode = mode
     station = _walk_station(scenario)
     simulator = make_simulator(station)
-    before = plant_alone(WALK_SIM_TIME)
-    wall, cpu = time.perf_counter(), time.process_time()
-    simulator.AdvanceTo(WALK_SIM_TIME)
-    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-    after = plant_alone(WALK_SIM_TIME)
-    plant_wall, plant_cpu = np.mean([before, after], axis=0)
+    plant_simulator = plant_only_simulator(Scenario())[0]
+    times = {"walk": np.zeros(2), "plant": np.zeros(2)}  # (wall, CPU) [s]
+    turn_ratios = []
+    turns = int(round(WALK_SIM_TIME / CHUNK_SIM_TIME))
+    for k in range(turns):
+        t = min((k + 1) * CHUNK_SIM_TIME, WALK_SIM_TIME)
+        turn = {}
+        order = (("walk", simulator), ("plant", plant_simulator))
+        for name, sim in order if k % 2 == 0 else order[::-1]:
+            wall, cpu = time.perf_counter(), time.process_time()
+            sim.AdvanceTo(t)
+            turn[name] = np.array([time.perf_counter() - wall, time.process_time() - cpu])
+            times[name] += turn[name]
+        turn_ratios.append(turn["walk"][0] / turn["plant"][0])
+    (wall, cpu), (plant_wall, plant_cpu) = times["walk"], times["plant"]
     planner = station.targets.GetSubsystemByName("planner")
     ticks = station.controller.tick_times_us
     return {
@@ -66,26 +85,19 @@ def walk_ratio(mode: str) -> dict:
             planner.GetMyContextFromRoot(simulator.get_context())
         ).steps_completed,
         "sim_time_s": WALK_SIM_TIME,
+        "turn_sim_time_s": CHUNK_SIM_TIME,
         "walk_wall_s": wall,
         "walk_cpu_s": cpu,
         "plant_alone_wall_s": plant_wall,
         "plant_alone_cpu_s": plant_cpu,
-        "plant_alone_wall_before_after_s": [before[0], after[0]],
         "walk_over_plant_ratio": wall / plant_wall,
         "walk_over_plant_cpu_ratio": cpu / plant_cpu,
+        # Per turn: the walk's phases cost differently (single support solves more).
+        "turn_ratio_quartiles": [float(v) for v in np.percentile(turn_ratios, [25, 50, 75])],
         "controller_tick_us_mean": float(np.mean(ticks)),
         "controller_tick_us_median": float(np.median(ticks)),
         "controller_share_of_walk": float(np.sum(ticks) * 1e-6 / wall),
     }
-
-
-def plant_alone(duration: float) -> tuple[float, float]:
-    """(wall, CPU) seconds of the plant alone (bench_standing.plant_only's diagram)."""
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    from bench_standing import plant_only
-
-    result = plant_only(Scenario(), duration)
-    return result["wall_s"], result["cpu_s"]
 
 
 def main() -> int:
