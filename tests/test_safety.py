@@ -84,6 +84,20 @@ def test_hull_of_two_staggered_rectangles():
     np.testing.assert_allclose(support_polygon([b[::-1], a[[2, 0, 3, 1]]]), expected)
 
 
+def test_one_sole_is_its_own_support_polygon():
+    """Single support: the sole's polygon as it is, the same vertices and margins as
+    their convex hull (for a turned, tilted sole too)."""
+    from pydrake.math import RigidTransform, RollPitchYaw
+
+    for rpy in ((0.0, 0.0, 0.0), (0.05, -0.08, 2.5)):
+        sole = sole_polygon(RigidTransform(RollPitchYaw(*rpy), [0.3, -0.1, 0.0]))
+        single, hull = support_polygon([sole]), convex_hull(sole)
+        assert polygon_area(single) > 0.0
+        assert {tuple(p) for p in single.tolist()} == {tuple(p) for p in hull.tolist()}
+        for point in ((0.31, -0.12), (0.5, 0.0), (0.2, -0.2)):
+            assert signed_distance(single, point) == pytest.approx(signed_distance(hull, point))
+
+
 def test_hull_degenerate():
     assert convex_hull(np.array([[1.0, 2.0], [1.0, 2.0]])).shape == (1, 2)
     assert len(convex_hull(np.array([[0, 0], [1, 1], [2, 2.0]]))) == 2  # collinear
