@@ -30,17 +30,17 @@ from atlas_drake.sim.station import make_simulator  # noqa: E402
 WALK_SIM_TIME = 14.0
 #: The walk and the plant alone advance in turns of this much simulated time [s], so that
 #: both run on the machine as it is in the same few seconds (``walk_ratio``).
-CHUNK_SIM_TIME = 0.5
+TURN_SIM_TIME = 0.5
 
 
 def walk_ratio(mode: str) -> dict:
     """A 2-step walk (seed 0, pre-trained agents) for ``WALK_SIM_TIME`` against the plant
     alone for the same time and step; wall and CPU (process) time of AdvanceTo only.
 
-    The two simulations advance in turns of ``CHUNK_SIM_TIME`` (the walk first in even
+    The two simulations advance in turns of ``TURN_SIM_TIME`` (the walk first in even
     turns, the plant first in odd ones), and each side's times are summed. Run one after
     the other instead (the plant alone before and after a 40 s walk), the same code's
-    ratio ranged from 2.1 to 3.2 on this shared 2-core machine, whose speed drifts
+    ratio ranged from 2.0 to 3.2 on this shared 2-core machine, whose speed drifts
     within a minute and moves the plant's C++ and the controllers' Python differently;
     in turns, both see the same machine."""
     from bench_standing import plant_only_simulator
@@ -65,9 +65,9 @@ def walk_ratio(mode: str) -> dict:
     plant_simulator = plant_only_simulator(Scenario())[0]
     times = {"walk": np.zeros(2), "plant": np.zeros(2)}  # (wall, CPU) [s]
     turn_ratios = []
-    turns = int(round(WALK_SIM_TIME / CHUNK_SIM_TIME))
+    turns = int(round(WALK_SIM_TIME / TURN_SIM_TIME))
     for k in range(turns):
-        t = min((k + 1) * CHUNK_SIM_TIME, WALK_SIM_TIME)
+        t = min((k + 1) * TURN_SIM_TIME, WALK_SIM_TIME)
         turn = {}
         order = (("walk", simulator), ("plant", plant_simulator))
         for name, sim in order if k % 2 == 0 else order[::-1]:
@@ -85,7 +85,7 @@ def walk_ratio(mode: str) -> dict:
             planner.GetMyContextFromRoot(simulator.get_context())
         ).steps_completed,
         "sim_time_s": WALK_SIM_TIME,
-        "turn_sim_time_s": CHUNK_SIM_TIME,
+        "turn_sim_time_s": TURN_SIM_TIME,
         "walk_wall_s": wall,
         "walk_cpu_s": cpu,
         "plant_alone_wall_s": plant_wall,
