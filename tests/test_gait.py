@@ -4,11 +4,12 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from atlas_drake.kinematics.posture import sole_poses
+from atlas_drake.kinematics.posture import PostureSolver, place_on_sole, sole_poses
 from atlas_drake.planning.agents import make_agents
 from atlas_drake.planning.plan import AGENT_NAMES, PLANNER_STATUS_NAMES, GaitPhase
 from atlas_drake.planning.planner import GaitPlanner
 from atlas_drake.robot.contact import SupportMode
+from atlas_drake.robot.model import level_pose
 from atlas_drake.safety.status import SAFETY_STATUS_NAMES
 from atlas_drake.sim.scenario import Scenario
 
@@ -192,6 +193,42 @@ def test_push_in_single_support_puts_the_swing_foot_down_and_steps_again(atlas):
     # Then the cycle shifts again to the same stance sole, for the same step.
     assert h.advance_until(GaitPhase.SHIFT, h.ctx.get_time() + 1.2)
     assert h.plan().goal_kind == "right"
+
+
+def test_a_foot_landing_on_its_heel_is_reanchored_flat(atlas):
+    """Touch-down is confirmed while the landed sole may still be pitched (on its heel,
+    before it rolls flat). The re-anchored posture has both soles flat where they
+    measure (``level_pose``, as the controller and the safety system anchor), so once
+    the foot is flat the posture's CoM is where it was measured. (Anchored on the pitched
+    sole, the posture kept the pitch: placed on the flat sole the CoM moved 4 cm and
+    every move of the next shift was refused, a 20 kg payload walk of seed 2.)"""
+    h = Harness(atlas, pretrain=True)
+    assert h.advance_until(GaitPhase.CONVERGE, 4.0)
+    q_stance = h.plan().q_cmd.copy()
+    h.set_state(q_stance)
+    assert h.advance_until(GaitPhase.SWING, h.ctx.get_time() + 0.1)
+    h.sim.AdvanceTo(h.ctx.get_time() + 0.6 * h.scenario.gait.swing.duration)  # lowering
+    model, plant = atlas.model, atlas.plant
+    q_landed = q_stance.copy()
+    q_landed[model.q_index[model.index("l_leg_aky")]] -= np.radians(2.0)  # toe up
+    h.set_state(q_landed)
+    h.dut.GetInputPort("foot_normal_forces").FixValue(h.ctx, [200.0, 600.0])
+    assert h.advance_until(GaitPhase.REANCHOR, h.ctx.get_time() + 0.05)
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositions(ctx, q_landed)
+    soles = sole_poses(plant, ctx, model)
+    pitch = soles["left"].rotation().matrix()[2, 0]  # the sole x axis' rise
+    assert abs(pitch) > np.sin(np.radians(1.5))  # the measured sole is pitched
+    p_com = plant.CalcCenterOfMassPositionInWorld(ctx)
+    target = q_landed.copy()
+    target[model.q_index] = h.plan().reanchor.q_end
+    solver = PostureSolver(plant, model)
+    for side in ("left", "right"):  # each sole flat where it measures
+        q = place_on_sole(solver, target, side, level_pose(soles[side]))
+        plant.SetPositions(ctx, q)
+        com = plant.CalcCenterOfMassPositionInWorld(ctx)
+        np.testing.assert_allclose(com[:2], p_com[:2], atol=1e-3)
+        assert abs(sole_poses(plant, ctx, model)[side].rotation().matrix()[2, 0]) < 1e-6
 
 
 def test_converge_timeout_stops(atlas):

@@ -257,6 +257,27 @@ def test_solve_period_holds_the_last_solution_between_solves(atlas):
     assert len(dut.stage_times_us) == 2
 
 
+def test_a_solve_asked_again_on_the_same_inputs_is_not_repeated(atlas):
+    """A logger reads the outputs at an instant, another system's update then makes the
+    cache stale without changing the inputs: the same instant and inputs give the last
+    solution without a solve; a changed input solves again."""
+    dut, ctx = _make(atlas)
+    x = _at_rest(atlas)
+    desired = _hold(atlas)
+    _fix(dut, ctx, x, desired, SupportMode.DOUBLE)
+    actuation = dut.GetOutputPort("actuation")
+    u = actuation.Eval(ctx).copy()
+    assert len(dut.tick_times_us) == 1
+    _fix(dut, ctx, x.copy(), desired.copy(), SupportMode.DOUBLE)  # stale, same values
+    np.testing.assert_array_equal(actuation.Eval(ctx), u)
+    assert len(dut.tick_times_us) == 1
+    x2 = x.copy()
+    x2[-1] = 0.1
+    dut.GetInputPort("estimated_state").FixValue(ctx, x2)
+    assert not np.array_equal(actuation.Eval(ctx), u)
+    assert len(dut.tick_times_us) == 2
+
+
 def test_standing_robot_survives_a_25_n_s_push_on_the_torso():
     """Closed loop (build_station, the scenario's disturbance): 250 N for 0.1 s forward
     on the utorso; the robot stands, the CoM comes back near its target."""

@@ -95,7 +95,7 @@ from atlas_drake.control.wrench import (
     friction_pyramid_wrenches,
 )
 from atlas_drake.robot.contact import SIDES, SOLE, STANCE_SIDES, SupportMode
-from atlas_drake.robot.model import AtlasModel, level_pose
+from atlas_drake.robot.model import AtlasModel, level_rotation
 
 _kV = JacobianWrtVariable.kV
 _ZERO3 = np.zeros(3)
@@ -146,6 +146,11 @@ _I = {name: i for i, name in enumerate(DIAGNOSTIC_NAMES)}
 
 #: The task errors of a solve (``QpSolution.task``), kept in the solve record.
 TASK_NAMES = QP_DIAGNOSTICS[4:-1]
+_TASK_SLICE = slice(_I[TASK_NAMES[0]], _I[TASK_NAMES[-1]] + 1)  # contiguous in diagnostics
+_TASK_RESIDUAL = TASK_NAMES.index("base_residual")
+#: Stance sides by support-mode value.
+_STANCE = {int(mode): STANCE_SIDES[mode] for mode in SupportMode}
+_EMPTY = np.zeros(0)
 #: The solve record (discrete state): what a held tick repeats, and what a solve needs
 #: of the last one. Scalars, then the torques u (n) [N m], then the TASK_NAMES values.
 _RECORD_SCALARS = ("cycle", "mode", "failures", "status", "iterations", "solver", "solve_us")
@@ -261,7 +266,7 @@ class QpSolution:
         self.h = None  # C v - tau_g + D v (nv)
         self.Jc = ()  # J_V_WS_S (6, nv) of each stance sole
         self.bias = ()  # J'_S v (6) of each stance sole
-        self.task = {}  # task errors (TASK_NAMES -> value)
+        self.task = np.zeros(0)  # task errors, TASK_NAMES order (empty before a solve)
         self.held = False  # True when this tick held the last solve (solve_period)
         self.cycle = -1  # the solve_period cycle of this tick
         self.mode = int(SupportMode.DOUBLE)  # the support mode solved for
@@ -309,8 +314,8 @@ class WholeBodyQpController(LeafSystem):
     ):
         super().__init__()
         self.tick_times_us: deque = deque(maxlen=TICK_HISTORY)
-        #: Per solve, the wall time of each of ``STAGES`` [us], most recent last.
-        self.stage_times_us: deque = deque(maxlen=TICK_HISTORY)
+        # Per solve, the perf_counter at each stage boundary (``stage_times_us``).
+        self._stage_stamps: deque = deque(maxlen=TICK_HISTORY)
         self._blas_thread_setters = _openblas_local_thread_setters()
         #: None, or a callable given each solve's QP data (benchmarks only).
         self.qp_recorder = None
@@ -370,6 +375,9 @@ class WholeBodyQpController(LeafSystem):
         # solve_period cycle (cycle k: k * solve_period <= t < (k + 1) * solve_period)
         # while the support mode stays. Cycle -1: nothing solved yet.
         self._solve_period = cfg.solve_period
+        # The last solve's inputs and solution: a solve asked again at the same instant
+        # with the same inputs (and record) returns it (``_calc_solution``).
+        self._last_key, self._last_solution = None, None
         record = np.zeros(len(_RECORD_SCALARS) + n + len(TASK_NAMES))
         record[_R["cycle"]] = -1.0
         self._u_slice = slice(len(_RECORD_SCALARS), len(_RECORD_SCALARS) + n)
@@ -387,6 +395,12 @@ class WholeBodyQpController(LeafSystem):
             self, nq, nv, n, lambda: QpSolution(n), "whole-body QP solution", len(DIAGNOSTIC_NAMES)
         )
 
+    @property
+    def stage_times_us(self) -> list:
+        """Per solve (most recent last, up to TICK_HISTORY), the wall time of each of
+        ``STAGES`` [us] (arrays of len(STAGES))."""
+        return [np.diff(stamps) * 1e6 for stamps in self._stage_stamps]
+
     def solve_failures(self, context) -> int:
         """Failed QP solves since the start of the simulation of ``context`` (a context of
         this system; each failure held the previous torques)."""
@@ -396,7 +410,8 @@ class WholeBodyQpController(LeafSystem):
     def _calc_solution(self, context, value) -> None:
         start = perf_counter()
         sol = value.get_mutable_value()
-        cycle = int(np.floor(context.get_time() / self._solve_period + 1e-6))
+        time = context.get_time()
+        cycle = int(np.floor(time / self._solve_period + 1e-6))
         mode = int(self._mode_port.Eval(context)[0])
         if mode not in self._qps:
             mode = int(SupportMode.DOUBLE)
@@ -407,21 +422,41 @@ class WholeBodyQpController(LeafSystem):
             # support mode unchanged: hold the last solution.
             self._held(record, mode, sol)
             return
+        x = self._state_port.Eval(context)
+        desired = self._desired_port.Eval(context)
+        accel = self._accel_port.Eval(context) if self._accel_port.HasValue(context) else None
+        key = (
+            time,
+            mode,
+            x.tobytes(),
+            desired.tobytes(),
+            None if accel is None else accel.tobytes(),
+            record.tobytes(),
+        )
+        if key == self._last_key:
+            # The same inputs as the last solve: its solution (a logger read the outputs
+            # at this instant before another system's update made the cache stale, e.g.
+            # the planner's, which leaves these values as they were).
+            sol.__dict__.update(self._last_solution.__dict__)
+            sol.u = sol.u.copy()
+            return
         for set_threads in self._blas_thread_setters:
             set_threads(1)  # this thread only (see _openblas_local_thread_setters)
-        self._solve(context, sol, record)
+        self._solve(sol, record, x, desired, accel, mode)
         sol.held = False
+        self._last_key = key
+        self._last_solution = copy.copy(sol)
         self.tick_times_us.append(1e6 * (perf_counter() - start))
 
     def _held(self, record: np.ndarray, mode: int, sol: QpSolution) -> None:
         """The solution of a held tick: the record's torques and figures."""
         sol.u = record[self._u_slice].copy()
-        sol.task = dict(zip(TASK_NAMES, record[self._task_slice], strict=True))
+        sol.task = record[self._task_slice].copy()
         sol.status, sol.iterations = int(record[_R["status"]]), int(record[_R["iterations"]])
         sol.failures, sol.solver = int(record[_R["failures"]]), record[_R["solver"]]
         sol.solve_us = record[_R["solve_us"]]
-        sol.stance = STANCE_SIDES[SupportMode(mode)]
-        sol.beta, sol.M, sol.h, sol.Jc, sol.bias = np.zeros(0), None, None, (), ()
+        sol.stance = _STANCE[mode]
+        sol.beta, sol.M, sol.h, sol.Jc, sol.bias = _EMPTY, None, None, (), ()
         sol.held = True
 
     def _update_record(self, context, discrete_state):
@@ -436,19 +471,16 @@ class WholeBodyQpController(LeafSystem):
             values[_R["status"]], values[_R["iterations"]] = sol.status, sol.iterations
             values[_R["solver"]], values[_R["solve_us"]] = sol.solver, sol.solve_us
             values[self._u_slice] = sol.u
-            values[self._task_slice] = [sol.task[name] for name in TASK_NAMES]
+            values[self._task_slice] = sol.task
             record.SetFromVector(values)
         return EventStatus.Succeeded()
 
-    def _solve(self, context, sol: QpSolution, record: np.ndarray) -> None:
+    def _solve(self, sol: QpSolution, record, x, desired, accel, mode: int) -> None:
+        """Solves the QP of support ``mode`` at the estimated state ``x``, the desired
+        state ``desired`` and acceleration ``accel`` (None: zero) into ``sol``."""
         plant, ctx, cfg, world = self._plant, self._context, self._cfg, self._world
         n = self._n
-        x = self._state_port.Eval(context)
-        desired = self._desired_port.Eval(context)
-        mode = int(self._mode_port.Eval(context)[0])
-        if mode not in self._qps:
-            mode = int(SupportMode.DOUBLE)
-        stance = STANCE_SIDES[SupportMode(mode)]
+        stance = _STANCE[mode]
         swing = None if len(stance) == 2 else ("left" if stance == ("right",) else "right")
         qp = self._qps[mode]
         stamps = [perf_counter()]
@@ -464,7 +496,9 @@ class WholeBodyQpController(LeafSystem):
         if swing is not None:
             J_sw = jac(ctx, _kV, soles[swing], _ZERO3, world, world)
             b_sw = bias(ctx, _kV, soles[swing], _ZERO3, world, world).get_coeffs()
-        X_WS = {s: soles[s].CalcPoseInWorld(ctx) for s in SIDES}
+        X_WS = [soles[s].CalcPoseInWorld(ctx) for s in SIDES]
+        R_WS = {s: X.rotation().matrix() for s, X in zip(SIDES, X_WS, strict=True)}
+        p_WS = {s: X.translation() for s, X in zip(SIDES, X_WS, strict=True)}
         p_com = plant.CalcCenterOfMassPositionInWorld(ctx, self._instances)
         v_com = plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx, self._instances)
         R_WP = plant.EvalBodyPoseInWorld(ctx, self._pelvis).rotation().matrix()
@@ -472,8 +506,8 @@ class WholeBodyQpController(LeafSystem):
 
         stamps.append(perf_counter())
         # ---- Commanded task values: FK of q_d, anchored at the stance soles.
-        weights = _load_shares(X_WS, stance, p_com)  # of the measured CoM: the forces'
-        ref = self._references(desired, X_WS, stance, swing)
+        weights = _shares_between(p_WS["left"], p_WS["right"], p_com, stance)  # the forces'
+        ref = self._references(desired, R_WS, p_WS, stance, swing)
         anchors = ref["anchors"]  # of the desired posture's CoM: the references
         # Desired velocities: v_d with the base velocity that keeps each anchor sole
         # still (blended like the anchors); the CoM's from the plant at those velocities.
@@ -505,9 +539,8 @@ class WholeBodyQpController(LeafSystem):
         fv[:3] += cfg.pelvis_weight * a_P
         e_sw = np.zeros(6)
         if swing is not None:
-            X = X_WS[swing]
-            e_sw[:3] = rotation_error(ref["R_WSw"] @ X.rotation().matrix().T)
-            e_sw[3:] = ref["p_WSw"] - X.translation()
+            e_sw[:3] = rotation_error(ref["R_WSw"] @ R_WS[swing].T)
+            e_sw[3:] = ref["p_WSw"] - p_WS[swing]
             V_err = J_sw @ (vd - v)
             a_sw = np.concatenate(
                 [
@@ -519,8 +552,8 @@ class WholeBodyQpController(LeafSystem):
             fv += cfg.swing_weight * (J_sw.T @ (a_sw - b_sw))
         # Posture: a* = q''_d + kp (q_d - q) + kd (v_d - v), actuator order.
         a_star = self._kp_q * (desired[:n] - x[self._qi]) + self._kd_q * (desired[n:] - v[self._vi])
-        if self._accel_port.HasValue(context):
-            a_star += self._accel_port.Eval(context)
+        if accel is not None:
+            a_star += accel
         qp.Hv_diag += self._diag_v  # posture, pelvis and regularisation weights
         fv[6 + self._vj] += self._w_q * a_star
 
@@ -559,7 +592,7 @@ class WholeBodyQpController(LeafSystem):
         H[:] = G_b.T @ (Sb[mc - 6 :] @ G_b)
         f[:] = -(G_b.T @ lam0[mc - 6 :])
         # CoM: m a_com = F_W beta + m g (Newton), cost 1/2 w |F_W beta / m + g - a_c|^2.
-        F_W = np.hstack([X_WS[s].rotation().matrix() @ self._E[3:] for s in stance])
+        F_W = np.hstack([R_WS[s] @ self._E[3:] for s in stance])
         w_m = cfg.com_weight / self._mass
         H += (w_m / self._mass) * (F_W.T @ F_W)
         f += w_m * (F_W.T @ (self._gravity - a_com))
@@ -606,20 +639,22 @@ class WholeBodyQpController(LeafSystem):
         sol.failures = int(record[_R["failures"]]) + (status < 1)
         sol.u = u
         stamps.append(perf_counter())
-        self.stage_times_us.append(np.diff(stamps) * 1e6)
-        sol.task = {
-            "com_error": _norm(e_com),
-            "com_error_x": float(e_com[0]),
-            "com_error_y": float(e_com[1]),
-            "com_desired_x": float(ref["p_WCm"][0]),
-            "com_desired_y": float(ref["p_WCm"][1]),
-            "com_accel_task_error": com_task,
-            "pelvis_orientation_error": _norm(e_P),
-            "torso_orientation_error": _norm(e_T),
-            "swing_sole_error": _norm(e_sw[3:]),
-            "swing_sole_rotation_error": _norm(e_sw[:3]),
-            "base_residual": _norm(base),
-        }
+        self._stage_stamps.append(stamps)
+        sol.task = np.array(
+            [
+                _norm(e_com),  # com_error
+                e_com[0],  # com_error_x
+                e_com[1],  # com_error_y
+                ref["p_WCm"][0],  # com_desired_x
+                ref["p_WCm"][1],  # com_desired_y
+                com_task,  # com_accel_task_error
+                _norm(e_P),  # pelvis_orientation_error
+                _norm(e_T),  # torso_orientation_error
+                _norm(e_sw[3:]),  # swing_sole_error
+                _norm(e_sw[:3]),  # swing_sole_rotation_error
+                _norm(base),  # base_residual
+            ]
+        )
 
     def _daqp_solve(self, qp: _ModeQp):
         """(x, exit flag, iterations) of the mode's QP; the workspace persists and starts
@@ -636,7 +671,7 @@ class WholeBodyQpController(LeafSystem):
             qp.model = None  # next tick: a fresh workspace (no stale active set)
         return xs, int(flag), int(info["iterations"])
 
-    def _references(self, desired, X_WS, stance, swing) -> dict:
+    def _references(self, desired, R_WS, p_WS, stance, swing) -> dict:
         """Commanded p_WCm, orientation errors (functions of the measured R) and the swing
         sole's pose, by FK of q_d with the base anchored at the stance soles, each made
         level (``robot.model.level_pose``: the measured origin and heading, flat).
@@ -652,22 +687,24 @@ class WholeBodyQpController(LeafSystem):
         q[self._qi] = desired[: self._n]
         plant.SetPositions(ctx, q)
         p_PCm = plant.CalcCenterOfMassPositionInWorld(ctx, self._instances)
-        X_PS = {s: self._soles[s].CalcPoseInWorld(ctx) for s in SIDES}
+        X_PS = [self._soles[s].CalcPoseInWorld(ctx) for s in SIDES]
+        R_PS = {s: X.rotation().matrix() for s, X in zip(SIDES, X_PS, strict=True)}
+        p_PS = {s: X.translation() for s, X in zip(SIDES, X_PS, strict=True)}
         R_PT = plant.EvalBodyPoseInWorld(ctx, self._torso).rotation().matrix()
-        weights = _shares_between(
-            X_PS["left"].translation(), X_PS["right"].translation(), p_PCm, stance
-        )
+        weights = _shares_between(p_PS["left"], p_PS["right"], p_PCm, stance)
         p_WCm = np.zeros(3)
         R_WP_d = []  # (weight, R_WP_d) per anchor
-        X_WP_main = None
+        X_WP_main = None  # (R_WP, p_WP) of the main anchor
         for s, w in weights.items():
             if w <= 0.0:
                 continue
-            X_WP = level_pose(X_WS[s]) @ X_PS[s].inverse()
-            p_WCm += w * (X_WP @ p_PCm)
-            R_WP_d.append((w, X_WP.rotation().matrix()))
+            # X_WP = level(X_WS) X_PS^-1, as numpy arrays.
+            R_WP = level_rotation(R_WS[s]) @ R_PS[s].T
+            p_WP = p_WS[s] - R_WP @ p_PS[s]
+            p_WCm += w * (R_WP @ p_PCm + p_WP)
+            R_WP_d.append((w, R_WP))
             if X_WP_main is None or w > 0.5:
-                X_WP_main = X_WP
+                X_WP_main = (R_WP, p_WP)
 
         def e_P(R_WP):
             return sum(w * rotation_error(R @ R_WP.T) for w, R in R_WP_d)
@@ -677,9 +714,9 @@ class WholeBodyQpController(LeafSystem):
 
         out = {"p_WCm": p_WCm, "e_P": e_P, "e_T": e_T, "anchors": weights}
         if swing is not None:
-            X_WSw = X_WP_main @ X_PS[swing]
-            out["p_WSw"] = X_WSw.translation()
-            out["R_WSw"] = X_WSw.rotation().matrix()
+            R_WP, p_WP = X_WP_main
+            out["p_WSw"] = R_WP @ p_PS[swing] + p_WP
+            out["R_WSw"] = R_WP @ R_PS[swing]
         return out
 
     # ---------------------------------------------------------------- outputs
@@ -743,7 +780,7 @@ class WholeBodyQpController(LeafSystem):
             block[10] = float(in_stance)
             block[11] = float(ok or not in_stance)
             all_ok &= bool(block[11])
-        out[_I["residual"]] = sol.task.get("base_residual", np.nan)
+        out[_I["residual"]] = sol.task[_TASK_RESIDUAL] if len(sol.task) else np.nan
         out[_I["feasible"]] = float(all_ok)
         out[_I["solver"]] = sol.solver
         out[_I["clamped_joints"]] = float(np.count_nonzero(np.abs(sol.u) >= self._limits - 1e-9))
@@ -752,15 +789,9 @@ class WholeBodyQpController(LeafSystem):
         out[_I["qp_solve_failures"]] = sol.failures
         out[_I["qp_solve_us"]] = sol.solve_us
         out[_I["qp_held"]] = float(sol.held)
-        for name, value in sol.task.items():
-            out[_I[name]] = value
+        if len(sol.task):
+            out[_TASK_SLICE] = sol.task
         return out
-
-
-def _load_shares(X_WS: dict, stance: tuple, p_com: np.ndarray) -> dict:
-    """side -> load share of each stance foot: in double support where the CoM's ground
-    projection lies from the right sole centre (left share 0) to the left one (1)."""
-    return _shares_between(X_WS["left"].translation(), X_WS["right"].translation(), p_com, stance)
 
 
 def _shares_between(pl, pr, p_com, stance: tuple) -> dict:

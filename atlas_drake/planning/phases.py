@@ -70,7 +70,7 @@ from atlas_drake.robot.contact import (
     touchdown_threshold,
     touched_down,
 )
-from atlas_drake.robot.model import yaw_of
+from atlas_drake.robot.model import level_pose, yaw_of
 from atlas_drake.safety import polygon
 from atlas_drake.safety.config import SafetyConfig
 
@@ -319,10 +319,16 @@ class GaitCycle:
 
     def _touchdown(self, plan: Plan, t: float):
         """Re-anchor on the measured landed posture, then normalise it (REANCHOR). A
-        put-down foot (recovery) is not a step: the same step is taken again."""
+        put-down foot (recovery) is not a step: the same step is taken again.
+
+        The normalised posture has both soles where they measure made level
+        (``level_pose``, as the controller and the safety system anchor): a foot may be
+        confirmed down while still on its heel, and a posture keeping that pitch would,
+        once the foot is flat, stand 4 cm off where its CoM was put (2 deg at the
+        ankle)."""
         view, model = self._view, self._view.model
         q_meas = view.plant.GetPositions(view.measured).copy()
-        soles = view.sole_poses()
+        soles = {side: level_pose(X_WS) for side, X_WS in view.sole_poses().items()}
         com = view.com()
         q_start = q_meas.copy()
         q_start[model.q_index[self._back]] = self._q_nominal[model.q_index[self._back]]

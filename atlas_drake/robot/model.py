@@ -227,7 +227,11 @@ def add_ground(plant: MultibodyPlant, static_friction: float, dynamic_friction: 
 def yaw_of(X_WF: RigidTransform) -> float:
     """The yaw [rad] of a frame's x axis about the world z (of its y axis when x is
     vertical, a sole on its toe or heel)."""
-    R = X_WF.rotation().matrix()
+    return yaw_of_rotation(X_WF.rotation().matrix())
+
+
+def yaw_of_rotation(R: np.ndarray) -> float:
+    """``yaw_of`` of a rotation matrix R_WF (3, 3)."""
     if math.hypot(R[0, 0], R[1, 0]) > 1e-9:
         return math.atan2(R[1, 0], R[0, 0])
     return math.atan2(-R[0, 1], R[1, 1])
@@ -239,7 +243,17 @@ def level_pose(X_WS: RigidTransform) -> RigidTransform:
     the safety system's prediction anchor at it, so a sole that rolls onto an edge does
     not tilt the commanded CoM with it (a 10 deg roll would move a CoM anchored there
     0.15 m)."""
-    return RigidTransform(RotationMatrix.MakeZRotation(yaw_of(X_WS)), X_WS.translation())
+    return RigidTransform(
+        RotationMatrix(level_rotation(X_WS.rotation().matrix())), X_WS.translation()
+    )
+
+
+def level_rotation(R_WS: np.ndarray) -> np.ndarray:
+    """The rotation (3, 3) of ``level_pose``: R_WS turned so its z axis is vertical, its
+    heading (``yaw_of``) kept."""
+    yaw = yaw_of_rotation(R_WS)
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def sole_contact_points_F(side: str) -> np.ndarray:

@@ -21,9 +21,11 @@ The estimate starts from the robot's known start pose (``x0``). Its output
 state reads it unchanged.
 """
 
+import math
+
 import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import EventStatus, LeafSystem
 
@@ -136,16 +138,16 @@ class StateEstimator(LeafSystem):
         q_j = ports["joint_positions"].Eval(context)
         v_meas = ports["joint_velocities"].Eval(context)
         s[_VJ] = v_meas if first else s[_VJ] + self._alpha_v * (v_meas - s[_VJ])
-        quaternion = ports["imu_orientation"].Eval(context)
-        R_WP = RotationMatrix(Quaternion(quaternion / np.linalg.norm(quaternion)))
-        w_W = R_WP.matrix() @ ports["imu_angular_velocity"].Eval(context)
-        a_W = R_WP.matrix() @ ports["imu_linear_acceleration"].Eval(context) + GRAVITY_W
+        q_WP = _unit_quaternion(ports["imu_orientation"].Eval(context))
+        R_WP = _rotation_matrix(q_WP)
+        w_W = R_WP @ ports["imu_angular_velocity"].Eval(context)
+        a_W = R_WP @ ports["imu_linear_acceleration"].Eval(context) + GRAVITY_W
         wrenches = ports["foot_wrenches"].Eval(context)
 
         # FK with the pelvis at the origin, oriented R_WP, moving with w_W only: the
         # soles' positions and velocities relative to the pelvis, in W.
         x = np.zeros(self._nq + self._nv)
-        x[:4] = R_WP.ToQuaternion().wxyz()
+        x[:4] = q_WP
         x[self._qi] = q_j
         x[self._nq : self._nq + 3] = w_W
         x[self._nq + self._vi] = s[_VJ]
@@ -183,3 +185,24 @@ class StateEstimator(LeafSystem):
         x = context.get_discrete_state(self._estimate).get_value()
         q = x[:4] / np.linalg.norm(x[:4])
         return RigidTransform(Quaternion(q), x[4:7])
+
+
+def _unit_quaternion(q: np.ndarray) -> np.ndarray:
+    """q (w, x, y, z) normalised, with w >= 0 (the same rotation)."""
+    w, x, y, z = q.tolist()
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if w < 0.0:
+        n = -n
+    return np.array([w / n, x / n, y / n, z / n])
+
+
+def _rotation_matrix(q: np.ndarray) -> np.ndarray:
+    """The rotation matrix (3, 3) of a unit quaternion q (w, x, y, z)."""
+    w, x, y, z = q.tolist()
+    return np.array(
+        [
+            [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+            [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
+            [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+        ]
+    )

@@ -13,6 +13,8 @@ Frames: W world, P pelvis (the IMU frame), S a sole frame (origin So at the cent
 the sole's contact rectangle). Quaternions are (w, x, y, z).
 """
 
+import math
+
 import numpy as np
 from pydrake.common import RandomDistribution
 from pydrake.common.value import AbstractValue
@@ -49,28 +51,6 @@ for _name, _size in NOISE_BLOCKS.items():
     _start += _size
 NOISE_SIZE = _start
 GRAVITY_W = np.array([0.0, 0.0, -9.81])  # [m/s^2]
-
-
-def quaternion_from_vector(theta: np.ndarray) -> np.ndarray:
-    """The unit quaternion (w, x, y, z) of the rotation by |theta| [rad] about theta."""
-    angle = float(np.linalg.norm(theta))
-    if angle < 1e-12:
-        return np.array([1.0, 0.5 * theta[0], 0.5 * theta[1], 0.5 * theta[2]])
-    return np.concatenate([[np.cos(0.5 * angle)], np.sin(0.5 * angle) / angle * theta])
-
-
-def quaternion_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a * b of quaternions (w, x, y, z): the rotation b, then a (R_a R_b)."""
-    w1, x1, y1, z1 = a
-    w2, x2, y2, z2 = b
-    return np.array(
-        [
-            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-        ]
-    )
 
 
 def skew(p: np.ndarray) -> np.ndarray:
@@ -182,6 +162,11 @@ class Instruments(LeafSystem):
         self._resolution = config.encoder_resolution
         self._nq = plant.num_positions()
         self._qi, self._vi = model.q_index, model.v_index
+        self._v_in_x = self._nq + self._vi  # joint velocities in the plant state
+        # Per foot [torque (3); force (3)] noise levels, matching the wrench blocks.
+        self._wrench_sigma = np.tile(
+            np.repeat([self._sigma["torque"], self._sigma["force"]], 3), len(SIDES)
+        )
         self._ankles = [AnkleForceTorque(plant, model, s, nominal_plant) for s in SIDES]
         pelvis = model.pelvis(plant)
         assert pelvis.is_floating_base_body() and pelvis.floating_positions_start() == 0, (
@@ -201,30 +186,36 @@ class Instruments(LeafSystem):
         self._drift = self.DeclareDiscreteState(3)
         self._cycle = SensingCycle(config.period, time_step)
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update_drift)
-        self._readings = self.DeclareCacheEntry(
-            description="instrument readings",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make({}), calc=self._calc_readings
-            ),
-            prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()},
-        )
-        ticket = {self._readings.ticket()}
-        for name, size in (
-            ("joint_positions", 30),
-            ("joint_velocities", 30),
-            ("imu_angular_velocity", 3),
-            ("imu_linear_acceleration", 3),
-            ("imu_orientation", 4),
-            ("foot_wrenches", 12),
-            ("foot_normal_forces", 2),
+        # Two cache entries: the foot sensors alone are read more often (the planner's
+        # touch-down test, at its own rate) than the encoders and the IMU.
+        readings = {}
+        for label, calc in (("encoder and IMU", self._calc_body), ("foot", self._calc_feet)):
+            readings[calc] = self.DeclareCacheEntry(
+                description=f"{label} readings",
+                value_producer=ValueProducer(allocate=lambda: AbstractValue.Make({}), calc=calc),
+                prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()},
+            )
+        for name, size, calc in (
+            ("joint_positions", 30, self._calc_body),
+            ("joint_velocities", 30, self._calc_body),
+            ("imu_angular_velocity", 3, self._calc_body),
+            ("imu_linear_acceleration", 3, self._calc_body),
+            ("imu_orientation", 4, self._calc_body),
+            ("foot_wrenches", 12, self._calc_feet),
+            ("foot_normal_forces", 2, self._calc_feet),
         ):
+            entry = readings[calc]
             self.DeclareVectorOutputPort(
-                name, BasicVector(size), self._output(name), prerequisites_of_calc=ticket
+                name,
+                BasicVector(size),
+                self._output(entry, name),
+                prerequisites_of_calc={entry.ticket()},
             )
 
-    def _output(self, name: str):
+    @staticmethod
+    def _output(entry, name: str):
         def calc(context, output):
-            output.SetFromVector(self._readings.Eval(context)[name])
+            output.SetFromVector(entry.Eval(context)[name])
 
         return calc
 
@@ -238,44 +229,62 @@ class Instruments(LeafSystem):
         )
         return EventStatus.Succeeded()
 
-    def _calc_readings(self, context, value):
+    def _calc_body(self, context, value):
+        """The encoders' and the IMU's readings."""
         sigma = self._sigma
         x = self._state_port.Eval(context)
         noise = self._noise_port.Eval(context)
         q = x[self._qi] + sigma["q"] * noise[_SLICES["q"]]
         if self._resolution > 0.0:
-            q = self._resolution * np.round(q / self._resolution)
-        v = x[self._nq + self._vi] + sigma["v"] * noise[_SLICES["v"]]
+            q = self._resolution * np.rint(q / self._resolution)
+        v = x[self._v_in_x] + sigma["v"] * noise[_SLICES["v"]]
         gyro = self._gyro_port.Eval(context) + sigma["gyro"] * noise[_SLICES["gyro"]]
         accel = self._accel_port.Eval(context) + sigma["accel"] * noise[_SLICES["accel"]]
         drift = context.get_discrete_state(self._drift).get_value()
         error = drift + sigma["attitude"] * noise[_SLICES["attitude"]]
-        q_WP = x[:4] / np.linalg.norm(x[:4])  # the floating base's quaternion: R_WP
-        attitude = quaternion_product(quaternion_from_vector(error), q_WP)
-        attitude /= np.linalg.norm(attitude)
-        reactions = self._reaction_port.Eval(context)
-        poses = self._poses_port.Eval(context)
-        n = noise[_SLICES["wrench"]]
-        wrenches = np.concatenate(
-            [
-                ankle.ground_wrench_S(reactions[ankle.joint_index], poses[ankle.foot_index])
-                for ankle in self._ankles
-            ]
-        )
-        for i in range(len(SIDES)):
-            wrenches[6 * i : 6 * i + 3] += sigma["torque"] * n[6 * i : 6 * i + 3]
-            wrenches[6 * i + 3 : 6 * i + 6] += sigma["force"] * n[6 * i + 3 : 6 * i + 6]
         value.set_value(
             {
                 "joint_positions": q,
                 "joint_velocities": v,
                 "imu_angular_velocity": gyro,
                 "imu_linear_acceleration": accel,
-                "imu_orientation": attitude,
-                "foot_wrenches": wrenches,
-                "foot_normal_forces": wrenches[[5, 11]],
+                "imu_orientation": _attitude_reading(x[:4].tolist(), error.tolist()),
             }
         )
+
+    def _calc_feet(self, context, value):
+        """The foot force-torque sensors' readings."""
+        reactions = self._reaction_port.Eval(context)
+        poses = self._poses_port.Eval(context)
+        wrenches = np.empty(12)
+        for i, ankle in enumerate(self._ankles):
+            wrenches[6 * i : 6 * i + 6] = ankle.ground_wrench_S(
+                reactions[ankle.joint_index], poses[ankle.foot_index]
+            )
+        wrenches += self._wrench_sigma * self._noise_port.Eval(context)[_SLICES["wrench"]]
+        value.set_value({"foot_wrenches": wrenches, "foot_normal_forces": wrenches[[5, 11]]})
+
+
+def _attitude_reading(q_WP: list, error: list) -> np.ndarray:
+    """The unit quaternion (w, x, y, z) of R_WP (``q_WP``, not necessarily unit) turned by
+    the rotation vector ``error`` [rad]: q(error) * q_WP, normalised (scalar arithmetic:
+    a few hundred ns where numpy's small-array calls cost microseconds)."""
+    w2, x2, y2, z2 = q_WP
+    n = math.sqrt(w2 * w2 + x2 * x2 + y2 * y2 + z2 * z2)
+    w2, x2, y2, z2 = w2 / n, x2 / n, y2 / n, z2 / n
+    ex, ey, ez = error
+    angle = math.sqrt(ex * ex + ey * ey + ez * ez)
+    if angle < 1e-12:
+        w1, x1, y1, z1 = 1.0, 0.5 * ex, 0.5 * ey, 0.5 * ez
+    else:
+        k = math.sin(0.5 * angle) / angle
+        w1, x1, y1, z1 = math.cos(0.5 * angle), k * ex, k * ey, k * ez
+    w = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
+    x = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2
+    y = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2
+    z = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    return np.array([w / n, x / n, y / n, z / n])
 
 
 class TrueFootForces(LeafSystem):
