@@ -111,8 +111,18 @@ def test_single_support_moves_the_com_toward_the_stance_sole_within_the_sole(atl
     """Standing on the left sole with the CoM between the feet: the robot must fall
     toward the right; the QP asks for what the left sole can give (CoP inside it),
     so the implied wrench stays feasible and the CoM task reports what it misses."""
-    dut, ctx = _make(atlas)
     x = _at_rest(atlas)
+    cop_margin = Scenario().controller.whole_body_qp.cop_margin
+    assert cop_margin > 0.0
+    # With the default floor on the edge forces (min_normal_force spread over all the
+    # corners) the CoP stays a little further in than the corners themselves.
+    dut, ctx = _make(atlas)
+    _fix(dut, ctx, x, _hold(atlas), SupportMode.LEFT)
+    margin = _diag(dut.GetOutputPort("diagnostics").Eval(ctx))["left_cop_margin"]
+    assert cop_margin < margin < cop_margin + 2e-3
+    scenario = Scenario()
+    scenario.controller.whole_body_qp.min_normal_force = 0.0
+    dut, ctx = _make(atlas, scenario)
     _fix(dut, ctx, x, _hold(atlas), SupportMode.LEFT)
     u = dut.GetOutputPort("actuation").Eval(ctx)
     d = _diag(dut.GetOutputPort("diagnostics").Eval(ctx))
@@ -120,14 +130,11 @@ def test_single_support_moves_the_com_toward_the_stance_sole_within_the_sole(atl
     assert d["left_in_stance"] == 1.0 and d["right_in_stance"] == 0.0
     _, (F_l,) = _forward_dynamics(atlas, x, u, ("left",))
     # The CoP stays cop_margin inside the sole's edge, where the QP's corners are.
-    cop_margin = Scenario().controller.whole_body_qp.cop_margin
-    assert cop_margin > 0.0
     assert d["left_cop_margin"] == pytest.approx(cop_margin, abs=1e-4)
     # The CoM cannot be held where it is: the CoM acceleration task is not met.
     assert d["com_accel_task_error"] > 0.1  # [m/s^2]
     assert -F_l[1] / F_l[5] == pytest.approx(d["left_cop_x"], abs=1e-6)
     # Without the margin the same demand puts the CoP on the edge itself.
-    scenario = Scenario()
     scenario.controller.whole_body_qp.cop_margin = 0.0
     dut, ctx = _make(atlas, scenario)
     _fix(dut, ctx, x, _hold(atlas), SupportMode.LEFT)
@@ -160,6 +167,8 @@ def test_impossible_com_demand_is_reported_not_hidden(atlas):
     the contacts stay feasible, and the CoM error and unmet acceleration are reported."""
     scenario = Scenario()
     scenario.controller.whole_body_qp.com_weight = 1e4
+    # No floor on the corners' forces, so the CoP can reach the corners' edge itself.
+    scenario.controller.whole_body_qp.min_normal_force = 0.0
     dut, ctx = _make(atlas, scenario)
     q = atlas.q_nominal.copy()
     desired = _hold(atlas)
@@ -324,10 +333,12 @@ def test_make_controller_picks_the_controller_by_mode(atlas):
         assert dut.GetOutputPort("diagnostics").size() == len(dut.diagnostic_names)
 
 
-def test_double_support_with_the_com_over_one_sole_nearly_unloads_the_other(atlas):
-    """The CoM over the left sole's centre in double support: the right foot's force
-    regularisation (its load share 0) unloads it (as before a lift-off) and the left
-    one carries the weight; the implied wrenches are feasible."""
+def test_double_support_with_the_com_over_one_sole_unloads_the_other_to_the_floor(atlas):
+    """The CoM 4 cm outboard of the left sole's centre in double support: the right foot's force
+    regularisation (its load share 0) unloads it (as before a lift-off) down to
+    min_normal_force, which keeps it pressed on the ground (without the floor it gets
+    no force at all, and nothing holds it), and the left one carries the weight; the
+    implied wrenches are feasible."""
     from atlas_drake.kinematics.posture import PostureSolver, PostureTasks, sole_poses
 
     plant, m = atlas.plant, atlas.model
@@ -335,17 +346,26 @@ def test_double_support_with_the_com_over_one_sole_nearly_unloads_the_other(atla
     plant.SetPositions(ctx, atlas.q_nominal)
     soles = sole_poses(plant, ctx, m)
     q = PostureSolver(plant, m).solve(
-        atlas.q_nominal, PostureTasks(soles, soles["left"].translation()[:2])
+        atlas.q_nominal, PostureTasks(soles, soles["left"].translation()[:2] + [0.0, 0.04])
     )
-    dut, dctx = _make(atlas)
     x = _at_rest(atlas, q)
-    _fix(dut, dctx, x, _hold(atlas, q), SupportMode.DOUBLE)
-    u = dut.GetOutputPort("actuation").Eval(dctx)
-    d = _diag(dut.GetOutputPort("diagnostics").Eval(dctx))
-    _, (F_l, F_r) = _forward_dynamics(atlas, x, u, ("left", "right"))
     mass = plant.CalcTotalMass(ctx)
-    assert F_l[5] > 0.97 * mass * G and 0.0 <= F_r[5] < 0.03 * mass * G
-    assert d["feasible"] == 1.0
+    f_min = Scenario().controller.whole_body_qp.min_normal_force
+    assert f_min > 0.0
+    right_forces = []
+    for floor in (f_min, 0.0):
+        scenario = Scenario()
+        scenario.controller.whole_body_qp.min_normal_force = floor
+        dut, dctx = _make(atlas, scenario)
+        _fix(dut, dctx, x, _hold(atlas, q), SupportMode.DOUBLE)
+        u = dut.GetOutputPort("actuation").Eval(dctx)
+        d = _diag(dut.GetOutputPort("diagnostics").Eval(dctx))
+        _, (F_l, F_r) = _forward_dynamics(atlas, x, u, ("left", "right"))
+        assert F_l[5] > 0.97 * mass * G
+        assert d["feasible"] == 1.0
+        right_forces.append(F_r[5])
+    assert right_forces[0] == pytest.approx(f_min, abs=0.1 * f_min)
+    assert abs(right_forces[1]) < 0.1 * f_min
 
 
 def test_stance_wrench_feasibility():

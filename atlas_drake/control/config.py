@@ -68,6 +68,9 @@ class WholeBodyQpConfig:
     force_weight: float = 1e-6  # edge-force regularisation, divided by (share + floor) [1/N^2]
     acceleration_weight: float = 1e-5  # regularisation of all of v' [1/(rad/s^2)^2]
     share_floor: float = 0.02  # floor added to a foot's load share in the force weight [-]
+    # Least normal force of each stance foot: a stance foot the CoM has left (load share
+    # 0) is still pressed down, so friction holds it where the model says it stays [N].
+    min_normal_force: float = 10.0
     friction_pyramid_mu: float = 0.7  # friction coefficient of the sole-corner pyramids [-]
     # How far inside each sole's edges the QP keeps its CoP (the pyramids' corners are
     # inset by it): a CoP on the very edge leaves the foot no margin before it rolls [m].
@@ -98,6 +101,7 @@ class WholeBodyQpConfig:
         "force_weight": positive(1.0),
         "acceleration_weight": positive(1.0),
         "share_floor": positive(1.0),
+        "min_normal_force": Range(0.0, 500.0, "N"),  # 500 N: over half the robot's weight
         "friction_pyramid_mu": positive(5.0),
         "cop_margin": Range(0.0, 0.05, "m"),
         "solve_period": Range(1e-4, 0.01, "s"),  # the plant steps at 1 ms

@@ -8,14 +8,16 @@ tick solves, over x = [beta (16 per stance sole); v' (nv = 36)],
     s.t. J_S v' + J'_S v = 0                        each stance sole S (6 rows)
          M_b v' + h_b = G_b beta                     floating-base rows (6)
          -tau_max <= M_j v' + h_j - G_j beta <= tau_max   joint rows (30)
-         beta >= 0
+         beta >= beta_0
 
 with h = C v - tau_g + D v (Drake's ``M v' + C v = tau_g + B u + J^T f`` plus the joint
 damping D), G = sum_S J_S^T E the generalized force of unit edge forces (E:
 ``control.friction_pyramid_wrenches``, 4 pyramid edges at each of the sole's 4
 corners inset by ``cop_margin``, so every feasible force has positive normal force, lies
 in the friction cone and has its centre of pressure at least ``cop_margin`` inside the
-sole: a CoP on the very edge leaves no margin before the foot rolls). The torques are
+sole: a CoP on the very edge leaves no margin before the foot rolls; beta_0 presses
+every stance sole with ``min_normal_force``, so friction holds a foot the CoM has left
+where the model keeps it still, instead of leaving it free to drift). The torques are
 the joint rows, ``u = M_j v' + h_j - G_j beta``. Every task is a cost, so the QP is
 feasible whenever the torque limits allow the robot to be held at all: under a push the
 CoM task gives way before the contacts do.
@@ -51,7 +53,7 @@ and the equalities ``C v' = d0 + D beta`` (C: the stance soles' Jacobians and th
 rows of M; D beta: the base wrench of the edge forces), so the best v' for given beta is
 affine in beta, by the Schur complement ``S = C H_v^-1 C^T`` (one 36x36 Cholesky):
 ``v' = v0 + V beta``. Substituted, the QP is over beta alone (32 variables in double
-support, 16 in single) with the simple bounds beta >= 0 and the 30 torque rows; the CoM
+support, 16 in single) with the simple bounds beta >= beta_0 and the 30 torque rows; the CoM
 task enters through Newton's law, ``m a_com = F_W beta + m g``, so it needs neither the
 CoM Jacobian's bias nor v'. (Exact, except that the torque limits then bound beta with
 v' following it rather than v' and beta jointly: a smaller feasible set, never an
@@ -91,6 +93,7 @@ from atlas_drake.control.ports import declare_controller_ports
 from atlas_drake.control.wrench import DIAGNOSTIC_NAMES as _BASE_NAMES
 from atlas_drake.control.wrench import (
     FOOT_DIAGNOSTICS,
+    edge_force_floor,
     foot_feasibility,
     friction_pyramid_wrenches,
 )
@@ -224,7 +227,7 @@ def _norm(v: np.ndarray) -> float:
 class _ModeQp:
     """The persistent reduced QP of one support mode: buffers and a DAQP workspace.
 
-    Variables beta (nb = 16 per stance sole) with the simple bounds beta >= 0, then
+    Variables beta (nb = 16 per stance sole) with the simple bounds beta >= beta_0, then
     the 30 joint rows (two-sided torque limits).
     """
 
@@ -356,6 +359,9 @@ class WholeBodyQpController(LeafSystem):
             int(SupportMode.LEFT): _ModeQp(1, nv, k, n),
             int(SupportMode.RIGHT): _ModeQp(1, nv, k, n),
         }
+        beta_floor = edge_force_floor(cfg.min_normal_force, cfg.friction_pyramid_mu, k)
+        for qp in self._qps.values():
+            qp.bl[: qp.nb] = beta_floor  # every stance foot pressed with min_normal_force
         self._vd = np.zeros(nv)
         self._mass = plant.CalcTotalMass(self._context, self._instances)
         self._gravity = plant.gravity_field().gravity_vector().copy()

@@ -12,6 +12,8 @@ at the centre of the sole's contact rectangle. Spatial vectors are Drake's
 ``[rotational; translational]``.
 """
 
+import math
+
 import numpy as np
 from pydrake.common.containers import namedview
 from scipy.linalg.blas import dgemm, dgemv
@@ -80,6 +82,13 @@ def friction_pyramid_wrenches(mu: float, inset: float = 0.0) -> np.ndarray:
             d /= np.linalg.norm(d)
             columns.append(np.concatenate([np.cross(corner, d), d]))
     return np.array(columns).T
+
+
+def edge_force_floor(min_normal_force: float, mu: float, k: int) -> float:
+    """The weight of each of a sole's k pyramid edges (``friction_pyramid_wrenches``)
+    that together press it down with ``min_normal_force`` [N]: each edge's normal
+    component is 1 / sqrt(1 + mu^2)."""
+    return min_normal_force * math.sqrt(1.0 + mu**2) / k
 
 
 class ContactSolution:
@@ -155,9 +164,7 @@ class WrenchDistributor:
         self._share_floor = config.share_floor
         self._inv_reg = 1.0 / config.force_regularization
         self._r_inv1 = np.full(k, (1.0 + config.share_floor) * self._inv_reg)
-        # Edge weights that put min_normal_force on a foot: the edges' z components
-        # are 1 / sqrt(1 + mu^2) each.
-        self._f0 = f0 = config.min_normal_force * np.sqrt(1.0 + config.friction_pyramid_mu**2) / k
+        self._f0 = f0 = edge_force_floor(config.min_normal_force, config.friction_pyramid_mu, k)
         self._beta0 = np.full(2 * k, f0)
         self._beta0_1 = self._beta0[:k]
         self._eye6 = np.eye(6)
