@@ -41,6 +41,7 @@ from atlas_drake.planning.motion_targets import MotionTargets
 from atlas_drake.planning.plan import GaitPhase
 from atlas_drake.planning.scripted_step import ScriptedStep, StepPhase
 from atlas_drake.robot.contact import SIDES, SupportMode, other_side
+from atlas_drake.robot.joints import gain_group_indices
 from atlas_drake.safety.polygon import signed_distance
 from atlas_drake.safety.system import fall_monitor, support_polygon_of
 from atlas_drake.sim.disturbances import Disturbance
@@ -106,6 +107,8 @@ def _common(station: Station, simulator, wall: float) -> dict:
     t, x = station.log("state", context)
     _, diag = station.log("diagnostics", context)
     errors = _joint_errors_deg(station, context)
+    names = station.model.joint_names
+    by_group = {g: float(errors[:, idx].max()) for g, idx in gain_group_indices(names).items()}
     pelvis_z = x[:, 6]
     return {
         "sim_time_s": float(context.get_time()),
@@ -113,6 +116,8 @@ def _common(station: Station, simulator, wall: float) -> dict:
         "realtime_factor": float(context.get_time() / wall) if wall > 0 else None,
         "fell": bool(pelvis_z.min() < station.scenario.safety.fall_pelvis_height),
         "max_joint_error_deg": float(errors.max()),
+        "worst_joint": names[int(np.argmax(errors.max(axis=0)))],
+        "max_joint_error_deg_by_group": by_group,  # legs, back, arms, neck
         "rms_joint_error_deg": float(np.sqrt(np.mean(errors**2))),
         "feasible_fraction": float(diag[:, DIAGNOSTIC_NAMES.index("feasible")].mean()),
         "samples": len(t),

@@ -20,8 +20,14 @@ def test_stand_10_s():
     assert not r["fell"] and r["sim_time_s"] == pytest.approx(10.0)
     assert r["pelvis_height_drift_m"] < 5e-3
     # The default: the whole-body QP (joints by a weak posture task: the CoM task leads)
-    # reading noisy sensors; 0.53 deg measured.
-    assert r["max_joint_error_deg"] < 1.0
+    # reading noisy sensors. Measured: legs 0.11 deg; the arms 0.68, all of it the
+    # lightest links', the wrists (l_arm_lwy, r_arm_lwy), which wander slowly on the weak
+    # posture task.
+    by_group = r["max_joint_error_deg_by_group"]
+    assert set(by_group) == {"legs", "back", "arms", "neck"}
+    assert by_group["legs"] < 0.5 and by_group["back"] < 0.5 and by_group["neck"] < 0.5
+    assert by_group["arms"] < 2.0
+    assert r["max_joint_error_deg"] == max(by_group.values())
     assert r["foot_slip_m"] < 1e-3
     assert r["feasible_fraction"] == 1.0
 

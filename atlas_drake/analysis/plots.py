@@ -64,7 +64,7 @@ from atlas_drake.robot.contact import (
     SoleGeometry,
     SupportMode,
 )
-from atlas_drake.robot.joints import GAIN_GROUP_MEMBERS, JOINT_GROUPS
+from atlas_drake.robot.joints import gain_group_indices
 from atlas_drake.safety.config import SafetyConfig
 from atlas_drake.safety.polygon import convex_hull
 
@@ -549,16 +549,6 @@ def tracking_errors(trace: Trace) -> tuple[np.ndarray, list[str], np.ndarray]:
     return targets.times, names, q_d - q
 
 
-def _group_indices(names: list[str]) -> dict[str, list[int]]:
-    """Gain group (legs, back, arms, neck) -> indices of its joints in ``names``."""
-    out = {}
-    for group, members in GAIN_GROUP_MEMBERS.items():
-        idx = [i for i, n in enumerate(names) if any(JOINT_GROUPS[m](n) for m in members)]
-        if idx:
-            out[group] = idx
-    return out
-
-
 def plot_tracking(trace: Trace) -> Figure:
     """Joint tracking error |q_d - q| [deg] over time: max over all joints and by group."""
     t, names, err = tracking_errors(trace)
@@ -569,7 +559,7 @@ def plot_tracking(trace: Trace) -> Figure:
     worst = np.argmax(err.max(axis=0))
     styles = ("-", "--", "-.", ":", (0, (5, 1)))
     for (group, idx), color, style in zip(
-        _group_indices(names).items(), GROUP_COLORS, styles * 3, strict=False
+        gain_group_indices(names).items(), GROUP_COLORS, styles * 3, strict=False
     ):
         ax.plot(
             t,
@@ -606,7 +596,7 @@ def plot_torques(trace: Trace) -> Figure:
     ax = top.subplots()
     colors = ["0.5"] * len(names)
     handles = []
-    for (group, idx), color in zip(_group_indices(names).items(), GROUP_COLORS, strict=False):
+    for (group, idx), color in zip(gain_group_indices(names).items(), GROUP_COLORS, strict=False):
         for i in idx:
             colors[i] = color
         handles.append(Patch(color=color, label=group))

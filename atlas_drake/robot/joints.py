@@ -16,6 +16,19 @@ GAIN_GROUP_MEMBERS = {
     "arms": ("left_arm", "right_arm"),
     "neck": ("neck",),
 }
+
+
+def gain_group_indices(names) -> dict[str, list[int]]:
+    """Gain group (legs, back, arms, neck) -> indices of its joints in ``names`` (groups
+    with no joint there left out)."""
+    out = {}
+    for group, members in GAIN_GROUP_MEMBERS.items():
+        idx = [i for i, n in enumerate(names) if any(JOINT_GROUPS[m](n) for m in members)]
+        if idx:
+            out[group] = idx
+    return out
+
+
 #: The six joints of each leg, hip to ankle.
 LEG_JOINT_SUFFIXES = ("hpz", "hpx", "hpy", "kny", "aky", "akx")
 
