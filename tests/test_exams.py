@@ -20,9 +20,9 @@ def test_stand_10_s():
     assert not r["fell"] and r["sim_time_s"] == pytest.approx(10.0)
     assert r["pelvis_height_drift_m"] < 5e-3
     # The default: the whole-body QP (joints by a weak posture task: the CoM task leads)
-    # reading noisy sensors. Measured: legs 0.11 deg; the arms 0.68, all of it the
-    # lightest links', the wrists (l_arm_lwy, r_arm_lwy), which wander slowly on the weak
-    # posture task.
+    # reading noisy sensors. Measured: legs 0.13 deg, back 0.04, neck 0.02; the arms 1.43,
+    # all of it the lightest link's, the left wrist (l_arm_lwy), which wanders slowly on
+    # the weak posture task (0.68 deg with a 3 ms cycle).
     by_group = r["max_joint_error_deg_by_group"]
     assert set(by_group) == {"legs", "back", "arms", "neck"}
     assert by_group["legs"] < 0.5 and by_group["back"] < 0.5 and by_group["neck"] < 0.5

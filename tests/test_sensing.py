@@ -92,7 +92,7 @@ def test_instruments_add_each_noise_with_its_level_and_quantise(atlas):
 def test_the_attitude_drift_is_a_random_walk_in_the_context(atlas):
     config = SensorsConfig(noise_scale=1.0)
     dut, ctx = _instruments(atlas, config, np.ones(NOISE_SIZE))
-    for k in range(12):  # 12 plant steps: 4 cycles
+    for k in range(4 * round(PERIOD / DT)):  # the plant steps of 4 cycles
         ctx.SetTime(k * DT)
         ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
     step = config.attitude_drift * np.sqrt(PERIOD)  # one random-walk step per cycle
@@ -187,12 +187,15 @@ def test_the_estimate_is_updated_one_plant_step_before_each_controller_cycle(atl
     # The estimator acts at the reading steps only, on the plant steps' own times.
     dut, ctx = _estimator(atlas, standing=(False, False), accel=(1.0, 0.0, 9.81))
     nq = atlas.plant.num_positions()
+    steps = round(PERIOD / DT)
     speeds = []
-    for k in range(6):
+    for k in range(2 * steps):
         ctx.SetTime(k * DT + 1e-13 * (k % 2))  # a plant step's time, to round-off
         ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).Clone())
         speeds.append(dut.GetOutputPort("estimated_state").Eval(ctx)[nq + 3])
-    np.testing.assert_allclose(speeds, [0, 0, PERIOD, PERIOD, PERIOD, 2 * PERIOD], atol=1e-12)
+    # The estimate moves at the last plant step of each cycle only (1 m/s^2 forward).
+    expected = [PERIOD * ((k + 1) // steps) for k in range(2 * steps)]
+    np.testing.assert_allclose(speeds, expected, atol=1e-12)
     with pytest.raises(Exception, match="sensors.period .* whole multiple"):
         load_scenario(data="sensors: {period: 0.0025}").validate()
     with pytest.raises(Exception, match="solve_period .* whole multiple of sensors.period"):

@@ -115,9 +115,10 @@ def _interrupted_walk(tmp_path, monkeypatch, target, attribute, calls: int):
     # Outputs the loggers read while they publish (an interrupt then lands between two
     # loggers' samples), and the Simulator's monitor, at instants drawn once with seed 0.
     [("_calc_status", int(c)) for c in np.random.default_rng(0).integers(2, 400, 2)]
-    # (a QP solve each 3 ms cycle: about 1500 in the 1-step walk)
+    # (a QP solve each 5 ms cycle, each reading the smoother's targets once: about 1600
+    # of each in the 1-step walk)
     + [("_solve", int(c)) for c in np.random.default_rng(1).integers(2, 1000, 4)]
-    + [("_calc_now", int(c)) for c in np.random.default_rng(2).integers(2, 3000, 2)]
+    + [("_calc_now", int(c)) for c in np.random.default_rng(2).integers(2, 1600, 2)]
     + [("monitor", 233)],
 )
 def test_an_interrupt_at_any_instant_still_writes_the_run_folder(

@@ -383,23 +383,24 @@ def test_stance_wrench_feasibility():
 
 
 def test_solves_fall_on_the_cycle_grid_and_when_the_support_changes(atlas):
-    dut, ctx = _make(atlas)  # the default: a 3 ms cycle
-    assert Scenario().controller.whole_body_qp.solve_period == pytest.approx(0.003)
+    dut, ctx = _make(atlas)  # the default: a 5 ms cycle
+    assert Scenario().controller.whole_body_qp.solve_period == pytest.approx(0.005)
     _fix(dut, ctx, _at_rest(atlas), _hold(atlas), SupportMode.DOUBLE)
     diagnostics = dut.GetOutputPort("diagnostics")
     held = []
     for t, mode in [
         (0.000, SupportMode.DOUBLE),  # solves
         (0.001, SupportMode.DOUBLE),
-        (0.002, SupportMode.DOUBLE),
-        (0.003, SupportMode.DOUBLE),  # the next cycle: solves
-        (0.004, SupportMode.LEFT),  # the support changed: solves at once
-        (0.005, SupportMode.LEFT),
-        (0.006, SupportMode.LEFT),  # on the grid again, not 3 ms after the change
+        (0.004, SupportMode.DOUBLE),
+        (0.005, SupportMode.DOUBLE),  # the next cycle: solves
+        (0.007, SupportMode.LEFT),  # the support changed: solves at once
+        (0.008, SupportMode.LEFT),
+        (0.009, SupportMode.LEFT),
+        (0.010, SupportMode.LEFT),  # on the grid again, not 5 ms after the change
     ]:
         ctx.SetTime(t)
         dut.GetInputPort("support_mode").FixValue(ctx, [float(mode)])
         held.append(_diag(diagnostics.Eval(ctx))["qp_held"])
         _step(dut, ctx)
-    assert held == [0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0]
+    assert held == [0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0]
     assert len(dut.tick_times_us) == 4  # the solves only

@@ -63,7 +63,7 @@ Solver: DAQP (a dual active-set solver for dense QPs), one persistent ``daqp.Mod
 per support mode, updated in place each solve and warm-started from the previous solve's
 active set (``benchmarks/bench_qp.py`` compares it with OSQP, quadprog and Drake's
 OsqpSolver on the same QPs, reduced and full). A failed solve holds the previous
-torques and is counted. ``WholeBodyQpConfig.solve_period`` (default 3 ms, a multiple of
+torques and is counted. ``WholeBodyQpConfig.solve_period`` (default 5 ms, a multiple of
 the plant step) solves once per cycle, at whole multiples of the period and again when
 the support mode changes, and holds the torques in between; the sensing cycle
 (``sensors.period``) updates the estimate one plant step before each solve.

@@ -21,9 +21,9 @@ class SensorsConfig:
 
     mode: str = "noisy"  # "noisy": sensors and estimator; "perfect": the plant's exact state
     # The robot computer's sensing cycle: the instruments are read and the estimator
-    # updated once per period (333 Hz), one plant step before each controller solve
+    # updated once per period (200 Hz), one plant step before each controller solve
     # (controller.whole_body_qp.solve_period). A multiple of plant_config.time_step.
-    period: float = 0.003  # [s]
+    period: float = 0.005  # [s]
     noise_scale: float = 1.0  # multiplies every noise level below [-]
     # Joint encoders: a 16-bit absolute encoder per joint (humanoid joint encoders are
     # 14-20 bit absolute; 16 bit is 9.6e-5 rad a count), white noise of half a count.
@@ -34,8 +34,8 @@ class SensorsConfig:
     velocity_noise: float = 0.01
     # Pelvis IMU: the KVH 1750 class (Atlas's IMU): angle random walk 0.012 deg/sqrt(h),
     # i.e. 3.5e-6 rad/s/sqrt(Hz): at 1 kHz a standard deviation of 1.1e-4 rad/s a sample.
-    # The IMU's figures are per 1 kHz sample, kept for the 3 ms cycle's one reading: a
-    # reading averaged over the cycle would be sqrt(3) quieter (these err on the noisy side).
+    # The IMU's figures are per 1 kHz sample, kept for the 5 ms cycle's one reading: a
+    # reading averaged over the cycle would be sqrt(5) quieter (these err on the noisy side).
     gyro_noise: float = 1.1e-4  # [rad/s]
     # Accelerometer velocity random walk 0.12 mg/sqrt(Hz): 0.026 m/s^2 a sample at 1 kHz.
     accelerometer_noise: float = 0.026  # [m/s^2]
