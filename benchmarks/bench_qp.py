@@ -4,8 +4,9 @@
    40 N s forward push on the utorso at 0.3 s, then a right-foot single-support
    stretch: the active sets change) and replays the same sequence with each solver,
    each persistent where it can be, in both formulations:
-   - reduced (the controller's): beta (32 or 16 edge forces), beta >= 0, 30 torque rows;
-   - full: [beta; v'] (68 or 52), the 12 or 18 equalities, beta >= 0, 30 torque rows.
+   - reduced (the controller's): beta (32 or 16 edge forces), beta >= beta_0 (the
+     min_normal_force floor), 30 torque rows;
+   - full: [beta; v'] (68 or 52), the 12 or 18 equalities, beta >= beta_0, 30 torque rows.
    Solvers: DAQP ``daqp.Model`` updated in place and warm-started (the controller's),
    ``daqp.solve`` (cold), OSQP 1.x with one persistent problem (dense sparsity pattern,
    ``update(Px, Ax, q, l, u)``, warm-started), quadprog (cold, if installed), Drake
@@ -107,7 +108,7 @@ def full_form(r: dict) -> dict:
     A[mc:, nb:] = r["M"][6:]
     h = r["h"]
     bu = np.concatenate([np.full(nb, INF), r["d0"], r["limits_v"] - h[6:]])
-    bl = np.concatenate([np.zeros(nb), r["d0"], -r["limits_v"] - h[6:]])
+    bl = np.concatenate([r["bl"][:nb], r["d0"], -r["limits_v"] - h[6:]])  # beta >= beta_0
     sense = np.zeros(nb + A.shape[0], dtype=np.int32)
     sense[nb : nb + mc] = 5
     return {"H": H, "f": f, "A": A, "bu": bu, "bl": bl, "sense": sense, "nb": nb}

@@ -58,9 +58,12 @@ def test_load_transfer_one_scripted_step():
     assert r["max_joint_error_deg"] < 2.0
     assert r["step_length_m"] == pytest.approx(Scenario().load_transfer.step_forward, abs=0.01)
     for side, foot in r["feet"].items():
-        # Never pulls on the ground: an unloading sole's force reaches zero (-9e-8 N
-        # measured with the CoP margin), up to the solver's tolerance.
+        # Never pulls on the ground, up to the solver's tolerance; and at its solves the QP
+        # keeps every stance sole pressed with min_normal_force (the unloading left foot
+        # down to 10 N measured, up to its lift-off; -8e-8 N without the floor).
         assert foot["min_normal_force_n"] >= -WRENCH_TOLERANCE[1], side
+        floor = Scenario().controller.whole_body_qp.min_normal_force
+        assert foot["min_normal_force_solved_n"] >= floor - WRENCH_TOLERANCE[1], side
         # Where it presses (>= exams.LOADED_SOLE_FORCE): the held ticks above.
         assert foot["min_cop_margin_m"] >= -1e-3, side
 

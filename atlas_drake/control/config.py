@@ -69,7 +69,8 @@ class WholeBodyQpConfig:
     acceleration_weight: float = 1e-5  # regularisation of all of v' [1/(rad/s^2)^2]
     share_floor: float = 0.02  # floor added to a foot's load share in the force weight [-]
     # Least normal force of each stance foot: a stance foot the CoM has left (load share
-    # 0) is still pressed down, so friction holds it where the model says it stays [N].
+    # 0) is still pressed down, so friction holds it where the model says it stays (the
+    # baselines' own floor is ControllerConfig.min_normal_force) [N].
     min_normal_force: float = 10.0
     friction_pyramid_mu: float = 0.7  # friction coefficient of the sole-corner pyramids [-]
     # How far inside each sole's edges the QP keeps its CoP (the pyramids' corners are
@@ -101,7 +102,7 @@ class WholeBodyQpConfig:
         "force_weight": positive(1.0),
         "acceleration_weight": positive(1.0),
         "share_floor": positive(1.0),
-        "min_normal_force": Range(0.0, 500.0, "N"),  # 500 N: over half the robot's weight
+        "min_normal_force": Range(0.0, 500.0, "N"),  # two feet at it: under the weight (1718 N)
         "friction_pyramid_mu": positive(5.0),
         "cop_margin": Range(0.0, 0.05, "m"),
         "solve_period": Range(1e-4, 0.01, "s"),  # the plant steps at 1 ms
@@ -127,7 +128,9 @@ class ControllerConfig:
     gains: dict[str, JointGains] = field(default_factory=_default_gains)  # per joint group
     friction_pyramid_mu: float = 0.7  # friction coefficient the force distribution assumes [-]
     share_floor: float = 0.02  # regularisation floor of a foot's load share [-]
-    min_normal_force: float = 10.0  # least normal force of each stance foot [N]
+    # Least normal force of each stance foot in the baselines' force distribution (the
+    # whole-body QP's is whole_body_qp.min_normal_force) [N].
+    min_normal_force: float = 10.0
     force_regularization: float = 1e-7  # weight of the edge forces' norm in the fit [-]
     feasibility_tolerance: float = 1.0  # max residual of the contact-wrench fit [N or N m]
     effort_limit_scale: float = 1.0  # fraction of the URDF effort limits used as clamps [-]
@@ -135,7 +138,7 @@ class ControllerConfig:
     RANGES: ClassVar[dict] = {
         "friction_pyramid_mu": positive(5.0),
         "share_floor": positive(1.0),
-        "min_normal_force": Range(0.0, 500.0, "N"),  # 500 N: over half the robot's weight
+        "min_normal_force": Range(0.0, 500.0, "N"),  # two feet at it: under the weight (1718 N)
         "force_regularization": positive(1.0),
         "feasibility_tolerance": positive(1e6, "N"),
         "effort_limit_scale": positive(1.0),

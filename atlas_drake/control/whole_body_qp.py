@@ -98,7 +98,7 @@ from atlas_drake.control.wrench import (
     friction_pyramid_wrenches,
 )
 from atlas_drake.robot.contact import SIDES, SOLE, STANCE_SIDES, SupportMode
-from atlas_drake.robot.model import AtlasModel, level_rotation
+from atlas_drake.robot.model import AtlasModel, level_anchor
 
 _kV = JacobianWrtVariable.kV
 _ZERO3 = np.zeros(3)
@@ -208,7 +208,8 @@ def stance_wrench_feasible(F_S: np.ndarray, mu: float) -> bool:
     ``|tau_y| <= (length / 2) f_z`` and ``|tau_x| <= (width / 2) f_z``, each up to
     ``WRENCH_TOLERANCE`` (the implied wrench differs from the QP's by the solver's
     tolerance). In this form a foot unloading onto its edge, and an unloaded foot (the
-    zero wrench, the cone's apex), as a foot is just before it lifts, are feasible.
+    zero wrench, the cone's apex) are feasible (the whole-body QP keeps each stance foot
+    at ``min_normal_force`` or more; the baselines unload a foot to zero before it lifts).
     """
     tol_m, tol_f = WRENCH_TOLERANCE
     tau_x, tau_y, _, f_x, f_y, f_z = F_S.tolist()
@@ -301,8 +302,10 @@ class WholeBodyQpController(LeafSystem):
     ``tick_times_us``: wall time of each tick that solved [us] (a held tick costs
     about 30 us and is not recorded). What a held tick repeats (the torques, the solve's
     figures) and the failure count are the Context's discrete state (the solve record).
-    Only the DAQP workspaces (a warm start: the previous solve's active set) and the
-    timing records live in this object.
+    Only the DAQP workspaces (a warm start: the previous solve's active set), the last
+    solve's key and solution (a solve asked again at the same instant on the same inputs
+    and record returns it, a failed one too, and is not timed again) and the timing
+    records live in this object.
     """
 
     #: Names of the ``diagnostics`` entries (callers label the trace with them).
@@ -704,9 +707,7 @@ class WholeBodyQpController(LeafSystem):
         for s, w in weights.items():
             if w <= 0.0:
                 continue
-            # X_WP = level(X_WS) X_PS^-1, as numpy arrays.
-            R_WP = level_rotation(R_WS[s]) @ R_PS[s].T
-            p_WP = p_WS[s] - R_WP @ p_PS[s]
+            R_WP, p_WP = level_anchor(R_WS[s], p_WS[s], R_PS[s], p_PS[s])
             p_WCm += w * (R_WP @ p_PCm + p_WP)
             R_WP_d.append((w, R_WP))
             if X_WP_main is None or w > 0.5:

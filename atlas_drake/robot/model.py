@@ -256,6 +256,13 @@ def level_rotation(R_WS: np.ndarray) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def level_anchor(R_WS, p_WS, R_PS, p_PS) -> tuple:
+    """(R_WP, p_WP): the pelvis pose that puts a sole, at X_PS in the pelvis frame, on
+    ``level_pose(X_WS)``: X_WP = level(X_WS) X_PS^-1, as numpy arrays (3, 3), (3,)."""
+    R_WP = level_rotation(R_WS) @ R_PS.T
+    return R_WP, p_WS - R_WP @ p_PS
+
+
 def sole_contact_points_F(side: str) -> np.ndarray:
     """The 8 sole contact points of the reference model in the foot frame F, (8, 3)."""
     xs = (SOLE.x_min, -0.0008, 0.086, SOLE.x_max)

@@ -18,7 +18,7 @@ from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from atlas_drake.robot.contact import SIDES, left_load_share, normalize_mode, stance_sides
-from atlas_drake.robot.model import AtlasModel, level_rotation
+from atlas_drake.robot.model import AtlasModel, level_anchor
 from atlas_drake.safety.config import SafetyConfig
 from atlas_drake.safety.falls import body_touches, fall_message, fall_reason, non_foot_geometry_ids
 from atlas_drake.safety.polygon import (
@@ -254,11 +254,10 @@ class SupportPolygonSafety(LeafSystem):
         predicted = np.zeros(3)
         for s, w in weights.items():
             if w > 0.0:
-                X_PS = self._soles[s].CalcPoseInWorld(ctx)
-                # level(X_WS) X_PS^-1 p_PCm, as arrays.
-                p_SCm = X_PS.rotation().matrix().T @ (p_PCm - X_PS.translation())
-                X = X_WS[s]
-                predicted += w * (level_rotation(X.rotation().matrix()) @ p_SCm + X.translation())
+                X_PS, X = self._soles[s].CalcPoseInWorld(ctx), X_WS[s]
+                R_PS, p_PS = X_PS.rotation().matrix(), X_PS.translation()
+                R_WP, p_WP = level_anchor(X.rotation().matrix(), X.translation(), R_PS, p_PS)
+                predicted += w * (R_WP @ p_PCm + p_WP)
         return predicted
 
     def _body_touches(self, context) -> bool:
