@@ -265,6 +265,10 @@ def _walk_station(scenario: Scenario) -> Station:
     )
 
 
+class MomentNotReached(RuntimeError):
+    """The undisturbed walk never reaches a push moment (a controller that cannot walk)."""
+
+
 @lru_cache(maxsize=8)
 def _walk_moments(yaml_text: str) -> dict:
     """moment -> push start time [s] in an undisturbed walk of this scenario (YAML)."""
@@ -284,13 +288,21 @@ def _walk_moments(yaml_text: str) -> dict:
         if status.reason() != SimulatorStatus.ReturnReason.kReachedBoundaryTime:
             break
 
-    def middle(phase: str) -> float:
+    def middle(phase: str) -> float | None:
         for i, e in enumerate(log[:-1]):
             if e["phase"] == phase:
                 return 0.5 * (e["t"] + log[i + 1]["t"])
-        raise RuntimeError(f"the undisturbed walk has no complete {phase} phase")
+        return None
 
-    return {"shift": middle(GaitPhase.SHIFT.name), "single": middle(GaitPhase.SWING.name)}
+    end = simulator.get_context().get_time()
+    out = {}
+    for moment, phase in (("shift", GaitPhase.SHIFT.name), ("single", GaitPhase.SWING.name)):
+        t = middle(phase)
+        out[moment] = t if t is not None else (
+            f"the undisturbed walk has no complete {phase} phase (it ended at {end:.2f} s: "
+            f"{status.message() or 'no stop, none by then'})"
+        )  # fmt: skip
+    return out
 
 
 def run_push(scenario: Scenario, direction_deg: float, impulse: float, moment: str) -> dict:
@@ -311,6 +323,8 @@ def run_push(scenario: Scenario, direction_deg: float, impulse: float, moment: s
     t_push = PUSH_STANDING_TIME
     if moment != "standing":
         t_push = _walk_moments(dump_scenario(scenario))[moment]
+        if isinstance(t_push, str):
+            raise MomentNotReached(t_push)
     a = np.radians(direction_deg)
     force = (impulse / PUSH_DURATION) * np.array([np.cos(a), np.sin(a), 0.0])
     scenario.disturbances = [
@@ -404,7 +418,7 @@ def push_survival(
                 break
         out[f"{deg:g}"] = {"survived_n_s": lo, "fell_n_s": hi}
     survived = [v["survived_n_s"] for v in out.values()]
-    return {"moment": moment, "directions": out, "min_survived_n_s": min(survived)}
+    return {"moment": moment, "reached": True, "directions": out, "min_survived_n_s": min(survived)}
 
 
 def push_check(scenario: Scenario, moment: str, impulse: float, directions: int | list = 8) -> dict:
@@ -413,7 +427,7 @@ def push_check(scenario: Scenario, moment: str, impulse: float, directions: int 
     whether all were."""
     out = {f"{deg:g}": run_push(scenario, deg, impulse, moment)["survived"]
            for deg in push_directions(directions)}  # fmt: skip
-    return {"moment": moment, "impulse_n_s": impulse, "survived": out,
+    return {"moment": moment, "reached": True, "impulse_n_s": impulse, "survived": out,
             "all_survived": all(out.values())}  # fmt: skip
 
 
@@ -503,15 +517,27 @@ def main(argv=None) -> int:
     if "push" in chosen and args.check is not None:
         impulses = args.check * len(moments) if len(args.check) == 1 else args.check
         out["push_check"] = {
-            m: push_check(scenario, m, j, directions)
+            m: _unless_not_reached(m, push_check, scenario, m, j, directions)
             for m, j in zip(moments, impulses, strict=True)
         }
     elif "push" in chosen:
-        out["push"] = {m: push_survival(scenario, m, directions) for m in moments}
+        out["push"] = {
+            m: _unless_not_reached(m, push_survival, scenario, m, directions) for m in moments
+        }
     print(json.dumps(out, indent=None if args.json else 2))
     if "push" in out and args.plot:
-        push_exam_polar(out["push"]).savefig(args.plot, dpi=110)
+        reached = {m: r for m, r in out["push"].items() if r["reached"]}
+        push_exam_polar(reached).savefig(args.plot, dpi=110)
     return 0
+
+
+def _unless_not_reached(moment: str, exam, *args) -> dict:
+    """``exam(*args)``, or for a moment the undisturbed walk never reaches (a controller
+    that cannot walk: pd_gravity stops in its first shift) ``reached: false`` and why."""
+    try:
+        return exam(*args)
+    except MomentNotReached as e:
+        return {"moment": moment, "reached": False, "reason": str(e)}
 
 
 if __name__ == "__main__":

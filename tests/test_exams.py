@@ -123,3 +123,35 @@ def test_push_exam_bisects_only_the_chosen_directions(monkeypatch, capsys):
     assert out["directions"]["90"]["survived_n_s"] <= 30.0 < out["directions"]["90"]["fell_n_s"]
     assert out["min_survived_n_s"] == out["directions"]["90"]["survived_n_s"]
     assert exams.push_directions(4) == [0.0, 90.0, 180.0, 270.0]
+
+
+def test_push_exam_reports_a_moment_the_walk_never_reaches(tmp_path, monkeypatch, capsys):
+    """A controller whose undisturbed walk never lifts a foot (pd_gravity falls in its
+    first shift): the single-support moment is ``reached: false`` with the reason, the
+    other moments are examined and drawn, and the exit status is 0 (a finding, not an
+    error), where this was a traceback."""
+
+    def fake_run_push(scenario, deg, impulse, moment):
+        if moment == "single":
+            raise exams.MomentNotReached("no SWING phase")
+        return {"survived": impulse <= 30.0}
+
+    monkeypatch.setattr(exams, "run_push", fake_run_push)
+    plot = tmp_path / "polar.png"
+    assert exams.main(["push", "--moments", "standing,single", "--json", "--plot", str(plot)]) == 0
+    out = json.loads(capsys.readouterr().out)["push"]
+    assert out["standing"]["reached"] and 27.5 <= out["standing"]["min_survived_n_s"] <= 30.0
+    assert out["single"] == {"moment": "single", "reached": False, "reason": "no SWING phase"}
+    assert plot.stat().st_size > 0
+
+
+def test_push_moments_of_a_walk_that_never_lifts_a_foot():
+    """pd_gravity's undisturbed walk (the real one) has a shift but no swing: the single
+    moment is the reason, a sentence, not a time."""
+    from atlas_drake.sim.scenario import dump_scenario
+
+    scenario = Scenario()
+    scenario.controller.mode = "pd_gravity"
+    moments = exams._walk_moments(dump_scenario(scenario))
+    assert isinstance(moments["shift"], float)
+    assert moments["single"].startswith("the undisturbed walk has no complete SWING phase")
