@@ -41,7 +41,7 @@ import daqp  # noqa: E402
 import osqp  # noqa: E402
 import scipy.sparse as sp  # noqa: E402
 from bench_walk import walk_ratio  # noqa: E402
-from pydrake.solvers import MathematicalProgram, OsqpSolver  # noqa: E402
+from pydrake.solvers import MathematicalProgram, OsqpSolver, SolverOptions  # noqa: E402
 
 from atlas_drake.control.whole_body_qp import STAGES  # noqa: E402
 from atlas_drake.kinematics.motion import Sinusoid  # noqa: E402
@@ -223,6 +223,10 @@ class DrakeOsqp:
     def __init__(self):
         self.progs = {}
         self.solver = OsqpSolver()
+        # No polishing, as OsqpPersistent (with it OSQP prints a line per solve on stdout,
+        # into the --json output, even when not verbose).
+        self.options = SolverOptions()
+        self.options.SetOption(OsqpSolver.id(), "polishing", 0)
 
     def solve(self, q):
         A, lo, up = _general_rows(q)
@@ -237,7 +241,7 @@ class DrakeOsqp:
         prog, cost, cons = entry
         cost.evaluator().UpdateCoefficients(q["H"], q["f"])
         cons.evaluator().UpdateCoefficients(A, lo, up)
-        result = self.solver.Solve(prog)
+        result = self.solver.Solve(prog, None, self.options)
         return result.GetSolution()[: q["nb"]], result.is_success()
 
 
