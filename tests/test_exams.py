@@ -51,8 +51,9 @@ def test_load_transfer_one_scripted_step():
     assert r["final_phase"] == "STAND"
     assert r["touchdown_time_s"] == r["touchdown_time_s"]  # touch-down confirmed (not NaN)
     # The implied contact wrenches are feasible at every solve. A held tick (the torques
-    # of a solve up to 2 ms earlier, at its own state) may put a just-landed sole's CoP
-    # up to a mm outside the sole (measured: 14 of 13001 ticks, -0.8 mm at worst).
+    # of a solve up to 4 ms earlier, at its own state) may put a just-landed sole's CoP
+    # up to a mm outside the sole (measured: none of 13001 ticks with the 5 ms cycle and
+    # the 10 N floor; 14, -0.8 mm at worst, at 3 ms without it).
     assert r["infeasible_solved_ticks"] == 0
     assert r["infeasible_ticks"] < 0.01 * r["ticks"]
     assert r["max_joint_error_deg"] < 2.0

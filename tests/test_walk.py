@@ -36,7 +36,7 @@ def test_two_steps_walked_safely(two_steps):
 
     assert s["distance_m"] == feet_midpoint_distance(result.trace.meta["sole_poses"])
     assert s["max_joint_tracking_error_deg"] < 2.0
-    # Feasible at every solve; a held tick (the torques of a solve up to 2 ms earlier,
+    # Feasible at every solve; a held tick (the torques of a solve up to 4 ms earlier,
     # judged at its own state) may imply a CoP a fraction of a mm outside a just-landed
     # sole (exams.run_load_transfer counts them).
     assert s["controller_feasible_fraction"] >= 0.99
@@ -49,6 +49,26 @@ def test_two_steps_walked_safely(two_steps):
     assert 0.0 < s["estimate_position_error_max_m"] < 0.02
     assert s["estimate_orientation_error_max_deg"] == pytest.approx(angle.max())
     assert 0.0 < s["estimate_orientation_error_max_deg"] < 0.5
+
+
+def test_the_torques_are_always_solved_for_the_current_support_mode(two_steps):
+    """At every logged instant of the walk the controller's torques come from a solve for
+    the support mode the planner commands then: the stance feet the controller reports
+    are the mode's, through every change (double, single, double, ...). (With the
+    defaults the planner's 10 ms ticks fall on the 5 ms solve grid; a change off the grid
+    is solved at once: test_whole_body_qp's cycle-grid test.)"""
+    from atlas_drake.robot.contact import SupportMode
+
+    result, _ = two_steps
+    t_mode, mode = result.trace.column("support_mode", "support_mode")
+    t, left = result.trace.column("diagnostics", "left_in_stance")
+    _, right = result.trace.column("diagnostics", "right_in_stance")
+    np.testing.assert_array_equal(t, t_mode)
+    expected_left = np.isin(mode, [int(SupportMode.DOUBLE), int(SupportMode.LEFT)])
+    expected_right = np.isin(mode, [int(SupportMode.DOUBLE), int(SupportMode.RIGHT)])
+    np.testing.assert_array_equal(left > 0.5, expected_left)
+    np.testing.assert_array_equal(right > 0.5, expected_right)
+    assert np.count_nonzero(np.diff(mode)) >= 4  # two swings: 4 changes at least
 
 
 def test_run_folder_contents(two_steps):
