@@ -7,8 +7,8 @@
    - reduced (the controller's): beta (32 or 16 edge forces), beta >= beta_0 (the
      min_normal_force floor), 30 torque rows;
    - full: [beta; v'] (68 or 52), the 12 or 18 equalities, beta >= beta_0, 30 torque rows.
-   Solvers: DAQP ``daqp.Model`` updated in place and warm-started (the controller's),
-   ``daqp.solve`` (cold), OSQP 1.x with one persistent problem (dense sparsity pattern,
+   Solvers: DAQP ``daqp.Model`` updated in place and warm-started, ``daqp.solve``
+   (cold: the controller's), OSQP 1.x with one persistent problem (dense sparsity pattern,
    ``update(Px, Ax, q, l, u)``, warm-started), quadprog (cold, if installed), Drake
    MathematicalProgram + OsqpSolver with the bindings' coefficients updated in place.
    Reports us per solve (median, p90) and the largest deviation of beta from DAQP's.

@@ -59,14 +59,17 @@ CoM Jacobian's bias nor v'. (Exact, except that the torque limits then bound bet
 v' following it rather than v' and beta jointly: a smaller feasible set, never an
 infeasible torque.)
 
-Solver: DAQP (a dual active-set solver for dense QPs), one persistent ``daqp.Model``
-per support mode, updated in place each solve and warm-started from the previous solve's
-active set (``benchmarks/bench_qp.py`` compares it with OSQP, quadprog and Drake's
-OsqpSolver on the same QPs, reduced and full). A failed solve holds the previous
-torques and is counted. ``WholeBodyQpConfig.solve_period`` (default 5 ms, a multiple of
-the plant step) solves once per cycle, at whole multiples of the period and again when
-the support mode changes, and holds the torques in between; the sensing cycle
-(``sensors.period``) updates the estimate one plant step before each solve.
+Solver: DAQP (a dual active-set solver for dense QPs), solved cold each time
+(``daqp.solve`` on the persistent buffers of its support mode): a solution is a function
+of the QP's data alone, so two simulators of one diagram never see each other's active
+set, and a solve asked again is the same solve (``benchmarks/bench_qp.py`` compares it
+with a warm-started ``daqp.Model``, OSQP, quadprog and Drake's OsqpSolver on the same
+QPs, reduced and full: cold measured faster than the warm model's Python update). A
+failed solve holds the previous torques and is counted.
+``WholeBodyQpConfig.solve_period`` (default 5 ms, a multiple of the plant step) solves
+once per cycle, at whole multiples of the period and again when the support mode
+changes, and holds the torques in between; the sensing cycle (``sensors.period``)
+updates the estimate one plant step before each solve.
 
 Frames (Drake's monogram notation): W world, P pelvis, T utorso, S a sole frame (origin
 So at the centre of the sole's contact rectangle), Cm the CoM. Spatial vectors are
@@ -226,7 +229,7 @@ def _norm(v: np.ndarray) -> float:
 
 
 class _ModeQp:
-    """The persistent reduced QP of one support mode: buffers and a DAQP workspace.
+    """The reduced QP of one support mode: persistent buffers, refilled each solve.
 
     Variables beta (nb = 16 per stance sole) with the simple bounds beta >= beta_0, then
     the 30 joint rows (two-sided torque limits).
@@ -251,7 +254,6 @@ class _ModeQp:
         self.bl = np.zeros(nb + n_joints)
         self.bu[:nb] = _INF
         self.sense = np.zeros(nb + n_joints, dtype=np.int32)
-        self.model = None  # daqp.Model after the first setup
 
 
 class QpSolution:
@@ -302,10 +304,9 @@ class WholeBodyQpController(LeafSystem):
     ``tick_times_us``: wall time of each tick that solved [us] (a held tick costs
     about 30 us and is not recorded). What a held tick repeats (the torques, the solve's
     figures) and the failure count are the Context's discrete state (the solve record).
-    Only the DAQP workspaces (a warm start: the previous solve's active set), the last
-    solve's key and solution (a solve asked again at the same instant on the same inputs
-    and record returns it, a failed one too, and is not timed again) and the timing
-    records live in this object.
+    Only the last solve's key and solution (a solve asked again at the same instant on
+    the same inputs and record returns it, a failed one too, and is not timed again) and
+    the timing records live in this object.
     """
 
     #: Names of the ``diagnostics`` entries (callers label the trace with them).
@@ -666,18 +667,10 @@ class WholeBodyQpController(LeafSystem):
         )
 
     def _daqp_solve(self, qp: _ModeQp):
-        """(x, exit flag, iterations) of the mode's QP; the workspace persists and starts
-        from the previous solve's active set (a cold set-up after a failure)."""
-        if qp.model is None:
-            qp.model = daqp.Model()
-            qp.model.setup(qp.H, qp.f, qp.A, qp.bu, qp.bl, qp.sense)
-            for key, value in self._daqp_settings.items():
-                qp.model.settings = {key: value}
-        else:
-            qp.model.update(H=qp.H, f=qp.f, A=qp.A, bupper=qp.bu, blower=qp.bl)
-        xs, _, flag, info = qp.model.solve()
-        if flag < 1:
-            qp.model = None  # next tick: a fresh workspace (no stale active set)
+        """(x, exit flag, iterations) of the mode's QP, solved cold (no active set kept
+        from an earlier solve, which may have been another simulator's)."""
+        sense = np.zeros_like(qp.sense)  # all inequalities, none marked active
+        xs, _, flag, info = daqp.solve(qp.H, qp.f, qp.A, qp.bu, qp.bl, sense, **self._daqp_settings)
         return xs, int(flag), int(info["iterations"])
 
     def _references(self, desired, R_WS, p_WS, stance, swing) -> dict:
