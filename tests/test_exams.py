@@ -56,7 +56,10 @@ def test_load_transfer_one_scripted_step():
     # the 10 N floor; 14, -0.8 mm at worst, at 3 ms without it).
     assert r["infeasible_solved_ticks"] == 0
     assert r["infeasible_ticks"] < 0.01 * r["ticks"]
-    assert r["max_joint_error_deg"] < 2.0
+    # The swing knee lags its path most: 2.36 deg measured with the cold DAQP solves
+    # (1.43 with the warm-started workspace, which two simulators of one diagram shared).
+    assert r["max_joint_error_deg"] < 2.5
+    assert r["max_joint_error_deg_by_group"]["back"] < 1.0
     assert r["step_length_m"] == pytest.approx(Scenario().load_transfer.step_forward, abs=0.01)
     for side, foot in r["feet"].items():
         # Never pulls on the ground, up to the solver's tolerance; and at its solves the QP
