@@ -271,7 +271,9 @@ class MomentNotReached(RuntimeError):
 
 @lru_cache(maxsize=8)
 def _walk_moments(yaml_text: str) -> dict:
-    """moment -> push start time [s] in an undisturbed walk of this scenario (YAML)."""
+    """moment -> push start time [s] in an undisturbed walk of this scenario (YAML), or,
+    for a moment the walk never reaches, the reason (a str: ``run_push`` raises it as
+    ``MomentNotReached``; kept as a value so the walk is simulated once either way)."""
     scenario = load_scenario(data=yaml_text)
     scenario.disturbances = []
     station = _walk_station(scenario)

@@ -57,17 +57,16 @@ def test_the_torques_are_always_solved_for_the_current_support_mode(two_steps):
     are the mode's, through every change (double, single, double, ...). (With the
     defaults the planner's 10 ms ticks fall on the 5 ms solve grid; a change off the grid
     is solved at once: test_whole_body_qp's cycle-grid test.)"""
-    from atlas_drake.robot.contact import SupportMode
+    from atlas_drake.robot.contact import STANCE_SIDES, SupportMode
 
     result, _ = two_steps
     t_mode, mode = result.trace.column("support_mode", "support_mode")
     t, left = result.trace.column("diagnostics", "left_in_stance")
     _, right = result.trace.column("diagnostics", "right_in_stance")
     np.testing.assert_array_equal(t, t_mode)
-    expected_left = np.isin(mode, [int(SupportMode.DOUBLE), int(SupportMode.LEFT)])
-    expected_right = np.isin(mode, [int(SupportMode.DOUBLE), int(SupportMode.RIGHT)])
-    np.testing.assert_array_equal(left > 0.5, expected_left)
-    np.testing.assert_array_equal(right > 0.5, expected_right)
+    stance = [STANCE_SIDES[SupportMode(int(m))] for m in mode]
+    np.testing.assert_array_equal(left > 0.5, ["left" in s for s in stance])
+    np.testing.assert_array_equal(right > 0.5, ["right" in s for s in stance])
     assert np.count_nonzero(np.diff(mode)) >= 4  # two swings: 4 changes at least
 
 

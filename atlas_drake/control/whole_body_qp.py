@@ -253,6 +253,7 @@ class _ModeQp:
         self.bu = np.zeros(nb + n_joints)
         self.bl = np.zeros(nb + n_joints)
         self.bu[:nb] = _INF
+        # All rows inequalities, none marked active (daqp.solve reads it, never writes).
         self.sense = np.zeros(nb + n_joints, dtype=np.int32)
 
 
@@ -669,8 +670,9 @@ class WholeBodyQpController(LeafSystem):
     def _daqp_solve(self, qp: _ModeQp):
         """(x, exit flag, iterations) of the mode's QP, solved cold (no active set kept
         from an earlier solve, which may have been another simulator's)."""
-        sense = np.zeros_like(qp.sense)  # all inequalities, none marked active
-        xs, _, flag, info = daqp.solve(qp.H, qp.f, qp.A, qp.bu, qp.bl, sense, **self._daqp_settings)
+        xs, _, flag, info = daqp.solve(
+            qp.H, qp.f, qp.A, qp.bu, qp.bl, qp.sense, **self._daqp_settings
+        )
         return xs, int(flag), int(info["iterations"])
 
     def _references(self, desired, R_WS, p_WS, stance, swing) -> dict:
