@@ -211,7 +211,7 @@ def run_load_transfer(scenario: Scenario) -> dict:
         loaded = stance & (diag[:, col[f"{side}_f_z"]] >= LOADED_SOLE_FORCE)
         per_foot[side] = {
             "min_normal_force_n": float(diag[stance, col[f"{side}_f_z"]].min()),
-            # At the solves themselves (a held tick judges older torques at a later state).
+            # At the solves' own estimates (qp_held: the torques judged at a later one).
             "min_normal_force_solved_n": float(diag[stance & ~held, col[f"{side}_f_z"]].min()),
             "min_cop_margin_m": float(diag[loaded, col[f"{side}_cop_margin"]].min()),
             "max_friction_ratio": float(diag[loaded, col[f"{side}_friction_ratio"]].max()),

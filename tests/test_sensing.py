@@ -14,7 +14,6 @@ from atlas_drake.sensing.sensors import (
     NOISE_SIZE,
     AnkleForceTorque,
     Instruments,
-    SensingCycle,
 )
 from atlas_drake.sim.scenario import Scenario, load_scenario
 from atlas_drake.sim.station import build_station, make_simulator
@@ -92,8 +91,8 @@ def test_instruments_add_each_noise_with_its_level_and_quantise(atlas):
 def test_the_attitude_drift_is_a_random_walk_in_the_context(atlas):
     config = SensorsConfig(noise_scale=1.0)
     dut, ctx = _instruments(atlas, config, np.ones(NOISE_SIZE))
-    for k in range(4 * round(PERIOD / DT)):  # the plant steps of 4 cycles
-        ctx.SetTime(k * DT)
+    for k in range(4):  # 4 sensing cycles
+        ctx.SetTime((k + 1) * PERIOD - 0.75 * DT)
         ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
     step = config.attitude_drift * np.sqrt(PERIOD)  # one random-walk step per cycle
     np.testing.assert_allclose(ctx.get_discrete_state().get_vector().get_value(), 4 * step)
@@ -116,10 +115,9 @@ def _estimator(atlas, standing=(True, True), accel=(0.0, 0.0, 9.81)):
 
 
 def _steps(dut, ctx, n):
-    """n sensing cycles: the estimator's update at each of their plant steps."""
-    steps = round(PERIOD / DT)
-    for k in range(n * steps):
-        ctx.SetTime(k * DT)
+    """n sensing cycles: the estimator's update of each."""
+    for k in range(n):
+        ctx.SetTime((k + 1) * PERIOD - 0.75 * DT)
         ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).Clone())
     return dut.GetOutputPort("estimated_state").Eval(ctx)
 
@@ -179,23 +177,32 @@ def test_model_error_changes_the_simulated_robot_only():
     assert plain.control_plant is plain.plant
 
 
-def test_the_estimate_is_updated_one_plant_step_before_each_controller_cycle(atlas):
-    assert [SensingCycle(0.003, DT).reads_at(k * DT) for k in range(7)] == [
-        False, False, True, False, False, True, False
-    ]  # fmt: skip
-    assert all(SensingCycle(DT, DT).reads_at(k * DT) for k in range(5))  # a 1 kHz cycle
-    # The estimator acts at the reading steps only, on the plant steps' own times.
-    dut, ctx = _estimator(atlas, standing=(False, False), accel=(1.0, 0.0, 9.81))
-    nq = atlas.plant.num_positions()
-    steps = round(PERIOD / DT)
-    speeds = []
-    for k in range(2 * steps):
-        ctx.SetTime(k * DT + 1e-13 * (k % 2))  # a plant step's time, to round-off
-        ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).Clone())
-        speeds.append(dut.GetOutputPort("estimated_state").Eval(ctx)[nq + 3])
-    # The estimate moves at the last plant step of each cycle only (1 m/s^2 forward).
-    expected = [PERIOD * ((k + 1) // steps) for k in range(2 * steps)]
-    np.testing.assert_allclose(speeds, expected, atol=1e-12)
+def test_each_cycle_senses_then_solves_between_two_plant_steps():
+    """The pipeline of robot.cycle in the station: the estimate of the state the plant's
+    step to k P gave, then the solve from that estimate, both before the step at k P."""
+    scenario = load_scenario(data="sensors: {noise_scale: 0.0, encoder_resolution: 0.0}")
+    station = build_station(scenario)
+    simulator = make_simulator(station)
+    root = simulator.get_context()
+    plant, controller, estimator = station.plant, station.controller, station.estimator
+    ctx = {s: s.GetMyContextFromRoot(root) for s in (plant, controller, estimator)}
+    qi = station.model.q_index
+    for k in (3, 4):
+        simulator.AdvanceTo(k * PERIOD - 0.5 * DT)  # sensed, not yet solved
+        q = plant.GetPositions(ctx[plant], station.model.instance)
+        estimate = estimator.GetOutputPort("estimated_state").Eval(ctx[estimator])
+        np.testing.assert_array_equal(estimate[qi], q[qi])  # the joints, read exactly
+        last = controller.last_solve(ctx[controller])
+        assert last["solve_time"] == pytest.approx((k - 1) * PERIOD - 0.25 * DT)
+        simulator.AdvanceTo(k * PERIOD - 0.125 * DT)  # solved, the plant not stepped
+        assert np.array_equal(plant.GetPositions(ctx[plant], station.model.instance), q)
+        last = controller.last_solve(ctx[controller])
+        assert last["solve_time"] == pytest.approx(k * PERIOD - 0.25 * DT)
+        np.testing.assert_array_equal(last["x"], estimate)
+        u = plant.get_actuation_input_port(station.model.instance).Eval(ctx[plant])
+        np.testing.assert_array_equal(
+            u, controller.GetOutputPort("actuation").Eval(ctx[controller])
+        )
     with pytest.raises(Exception, match="sensors.period .* whole multiple"):
         load_scenario(data="sensors: {period: 0.0025}").validate()
     with pytest.raises(Exception, match="solve_period .* whole multiple of sensors.period"):

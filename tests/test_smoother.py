@@ -10,7 +10,11 @@ from atlas_drake.control.smoother import TargetSmoother
 @pytest.fixture
 def dut(atlas):
     return TargetSmoother(
-        atlas.model, natural_frequency=10.0, period=0.005, nq=atlas.plant.num_positions()
+        atlas.model,
+        natural_frequency=10.0,
+        period=0.005,
+        nq=atlas.plant.num_positions(),
+        time_step=atlas.plant.time_step(),
     )
 
 
@@ -50,13 +54,17 @@ def test_step_response_matches_the_ode_and_is_smooth(dut, atlas):
         a = dut.GetOutputPort("desired_acceleration").Eval(ctx)
         values.append((q[0] - q0[0], q[30], a[0]))
     e, v, a = np.array(values).T
-    # Critically damped step response from rest (the input is sampled at t = 0):
-    # x(t) = step (1 - (1 + w t) exp(-w t)).
-    expected = step * (1 - (1 + w * times) * np.exp(-w * times))
+    # Critically damped step response from rest, the input sampled at the first update
+    # (t0 = period - dt / 2, the PLANNING phase of robot.cycle):
+    # x(t) = step (1 - (1 + w tau) exp(-w tau)), tau = t - t0.
+    t0 = 0.005 - 0.5 * atlas.plant.time_step()
+    tau = np.maximum(times - t0, 0.0)
+    expected = step * (1 - (1 + w * tau) * np.exp(-w * tau))
     np.testing.assert_allclose(e, expected, atol=1e-9)
-    np.testing.assert_allclose(v[1:-1], np.gradient(e, times)[1:-1], atol=2e-3)
+    # (The central differences from t = 0.01 s on: the one at 0.005 s straddles t0.)
+    np.testing.assert_allclose(v[2:-1], np.gradient(e, times)[2:-1], atol=2e-3)
     assert np.max(np.abs(a)) <= w * w * step + 1e-9  # peak acceleration w^2 d
-    assert e[-1] == pytest.approx(step * (1 - 7 * np.exp(-6)), rel=1e-6)
+    assert e[-1] == pytest.approx(step * (1 - (1 + w * tau[-1]) * np.exp(-w * tau[-1])))
 
 
 def test_ramp_is_followed_with_lag_2v_over_w(dut, atlas):

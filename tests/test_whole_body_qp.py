@@ -35,15 +35,16 @@ def _make(atlas, scenario=None):
 
 
 def _fix(dut, ctx, x, desired, support):
+    """Fixes the inputs and solves at them (the controller's forced discrete update)."""
     dut.GetInputPort("estimated_state").FixValue(ctx, x)
     dut.GetInputPort("desired_state").FixValue(ctx, desired)
     dut.GetInputPort("support_mode").FixValue(ctx, [float(support)])
+    _solve(dut, ctx)
 
 
-def _step(dut, ctx):
-    """The controller's per-plant-step update (what the Simulator does after a tick): a
-    tick that solved becomes the solve record that later ticks of its cycle hold."""
-    ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
+def _solve(dut, ctx):
+    """A solve at the context's inputs, applied to its state (torques, solve record)."""
+    dut.ExecuteForcedEvents(ctx)
 
 
 def _at_rest(atlas, q=None):
@@ -198,13 +199,13 @@ def test_infeasible_torque_limits_fail_the_solve_hold_the_last_torques_and_count
     _, (F_l, F_r) = _forward_dynamics(atlas, _at_rest(atlas), u, ("left", "right"))
     np.testing.assert_allclose([d["left_f_z"], d["right_f_z"]], [F_l[5], F_r[5]], rtol=1e-9)
     assert d["residual"] != d["residual"]  # NaN: no QP solution this tick
-    _step(dut, ctx)
     assert dut.solve_failures(ctx) == 1
-    # A second tick fails too and is counted.
+    # A second solve fails too and is counted.
     x = _at_rest(atlas)
     x[-1] = 1e-3
     dut.GetInputPort("estimated_state").FixValue(ctx, x)
     ctx.SetTime(scenario.controller.whole_body_qp.solve_period)  # the next cycle
+    _solve(dut, ctx)
     assert _diag(dut.GetOutputPort("diagnostics").Eval(ctx))["qp_solve_failures"] == 2
 
 
@@ -238,53 +239,28 @@ def test_whole_body_qp_is_the_default_and_its_config_is_validated():
     load_scenario(data="controller: {mode: computed_torque, whole_body_qp: {cop_margin: 0.04}}")
 
 
-def test_solve_period_holds_the_last_solution_between_solves(atlas):
-    scenario = Scenario()
-    scenario.controller.whole_body_qp.solve_period = 0.002
-    dut, ctx = _make(atlas, scenario)
+def test_between_solves_the_torques_are_held_and_judged_at_the_later_estimate(atlas):
+    dut, ctx = _make(atlas)
     x = _at_rest(atlas)
     _fix(dut, ctx, x, _hold(atlas), SupportMode.DOUBLE)
-    diagnostics = dut.GetOutputPort("diagnostics")
+    diagnostics, actuation = dut.GetOutputPort("diagnostics"), dut.GetOutputPort("actuation")
     first = _diag(diagnostics.Eval(ctx))
-    assert first["qp_held"] == 0.0
-    _step(dut, ctx)
+    u = actuation.Eval(ctx).copy()
+    assert first["qp_held"] == 0.0  # judged at the estimate it solved from
     x2 = x.copy()
-    x2[-1] = 0.1  # a new state 1 ms later: held
+    x2[-1] = 0.1  # a new estimate, not solved for yet
     dut.GetInputPort("estimated_state").FixValue(ctx, x2)
-    ctx.SetTime(0.001)
     held = _diag(diagnostics.Eval(ctx))
     assert held["qp_held"] == 1.0
     assert (
         held["qp_iterations"] == first["qp_iterations"] and held["com_error"] == first["com_error"]
     )
-    u_held = dut.GetOutputPort("actuation").Eval(ctx).copy()
-    _step(dut, ctx)
-    ctx.SetTime(0.002)  # a period later: solved again, for the new state
-    dut.GetInputPort("estimated_state").FixValue(ctx, x2)
+    np.testing.assert_array_equal(actuation.Eval(ctx), u)  # the state: no solve on a read
+    assert len(dut.tick_times_us) == 1
+    _solve(dut, ctx)  # solved again, for the new estimate
     assert _diag(diagnostics.Eval(ctx))["qp_held"] == 0.0
-    assert not np.array_equal(dut.GetOutputPort("actuation").Eval(ctx), u_held)
-    assert len(dut.stage_times_us) == 2
-
-
-def test_a_solve_asked_again_on_the_same_inputs_is_not_repeated(atlas):
-    """A logger reads the outputs at an instant, another system's update then makes the
-    cache stale without changing the inputs: the same instant and inputs give the last
-    solution without a solve; a changed input solves again."""
-    dut, ctx = _make(atlas)
-    x = _at_rest(atlas)
-    desired = _hold(atlas)
-    _fix(dut, ctx, x, desired, SupportMode.DOUBLE)
-    actuation = dut.GetOutputPort("actuation")
-    u = actuation.Eval(ctx).copy()
-    assert len(dut.tick_times_us) == 1
-    _fix(dut, ctx, x.copy(), desired.copy(), SupportMode.DOUBLE)  # stale, same values
-    np.testing.assert_array_equal(actuation.Eval(ctx), u)
-    assert len(dut.tick_times_us) == 1
-    x2 = x.copy()
-    x2[-1] = 0.1
-    dut.GetInputPort("estimated_state").FixValue(ctx, x2)
     assert not np.array_equal(actuation.Eval(ctx), u)
-    assert len(dut.tick_times_us) == 2
+    assert len(dut.stage_times_us) == 2
 
 
 def test_standing_robot_survives_a_25_n_s_push_on_the_torso():
@@ -382,25 +358,35 @@ def test_stance_wrench_feasibility():
     assert not stance_wrench_feasible(np.array([0, 0, 0, 71.0, 0, 100.0]), mu)  # mu
 
 
-def test_solves_fall_on_the_cycle_grid_and_when_the_support_changes(atlas):
-    dut, ctx = _make(atlas)  # the default: a 5 ms cycle
-    assert Scenario().controller.whole_body_qp.solve_period == pytest.approx(0.005)
-    _fix(dut, ctx, _at_rest(atlas), _hold(atlas), SupportMode.DOUBLE)
-    diagnostics = dut.GetOutputPort("diagnostics")
-    held = []
-    for t, mode in [
-        (0.000, SupportMode.DOUBLE),  # solves
-        (0.001, SupportMode.DOUBLE),
-        (0.004, SupportMode.DOUBLE),
-        (0.005, SupportMode.DOUBLE),  # the next cycle: solves
-        (0.007, SupportMode.LEFT),  # the support changed: solves at once
-        (0.008, SupportMode.LEFT),
-        (0.009, SupportMode.LEFT),
-        (0.010, SupportMode.LEFT),  # on the grid again, not 5 ms after the change
-    ]:
-        ctx.SetTime(t)
-        dut.GetInputPort("support_mode").FixValue(ctx, [float(mode)])
-        held.append(_diag(diagnostics.Eval(ctx))["qp_held"])
-        _step(dut, ctx)
-    assert held == [0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0]
-    assert len(dut.tick_times_us) == 4  # the solves only
+def test_solves_fall_a_quarter_plant_step_before_each_cycle_and_at_initialization(atlas):
+    from pydrake.systems.analysis import Simulator
+
+    dut, ctx = _make(atlas)  # the default: a 5 ms cycle, a 1 ms plant step
+    period, dt = 0.005, atlas.plant.time_step()
+    assert Scenario().controller.whole_body_qp.solve_period == pytest.approx(period)
+    event = dut.GetUniquePeriodicDiscreteUpdateAttribute()
+    assert event.period_sec() == pytest.approx(period)
+    assert event.offset_sec() == pytest.approx(period - 0.25 * dt)
+    simulator = Simulator(dut)
+    ctx = simulator.get_mutable_context()
+    for name, value in (
+        ("estimated_state", _at_rest(atlas)),
+        ("desired_state", _hold(atlas)),
+        ("support_mode", [float(SupportMode.DOUBLE)]),
+    ):
+        dut.GetInputPort(name).FixValue(ctx, value)
+    simulator.Initialize()  # the first solve
+    assert dut.last_solve(ctx)["solve_time"] == 0.0
+    u0 = dut.GetOutputPort("actuation").Eval(ctx).copy()
+    assert np.abs(u0).max() > 10.0  # [N m]: holding the robot up from the start
+    dut.GetInputPort("support_mode").FixValue(ctx, [float(SupportMode.LEFT)])
+    simulator.AdvanceTo(period - 0.5 * dt)  # a new mode, not solved for yet
+    np.testing.assert_array_equal(dut.GetOutputPort("actuation").Eval(ctx), u0)
+    simulator.AdvanceTo(2.2 * period)
+    assert dut.last_solve(ctx)["solve_time"] == pytest.approx(2 * period - 0.25 * dt)
+    assert dut.last_solve(ctx)["mode"] == float(SupportMode.LEFT)
+    assert len(dut.tick_times_us) == 3  # at 0, 4.75 ms and 9.75 ms only
+    with pytest.raises(ValueError, match="too short"):
+        scenario = Scenario()
+        scenario.controller.whole_body_qp.solve_period = 0.2 * dt
+        _make(atlas, scenario)

@@ -22,6 +22,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem, ValueProducer
 
+from atlas_drake.robot.cycle import PLANNING, event_offset
 from atlas_drake.robot.model import AtlasModel
 
 
@@ -43,7 +44,14 @@ class TargetSmoother(LeafSystem):
     last update [s].
     """
 
-    def __init__(self, model: AtlasModel, natural_frequency: float, period: float, nq: int):
+    def __init__(
+        self,
+        model: AtlasModel,
+        natural_frequency: float,
+        period: float,
+        nq: int,
+        time_step: float,
+    ):
         super().__init__()
         n = len(model.joint_names)
         self._n, self._w, self._qi = n, float(natural_frequency), model.q_index
@@ -52,8 +60,13 @@ class TargetSmoother(LeafSystem):
             "estimated_state", nq + len(model.v_index) + 6
         )
         self._state = self.DeclareDiscreteState(3 * n + 1)
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
+        # Updates in the PLANNING phase (robot.cycle) of a plant of ``time_step`` [s]; the
+        # initialization is an unrestricted update, so the controller's first solve (a
+        # discrete update at initialization) reads the filter at the measured posture.
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period, event_offset(period, time_step, PLANNING), self._update
+        )
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         # (q, q', q'') at the context time, computed once for both outputs.
         self._now = self.DeclareCacheEntry(
             description="filter output at the context time",
@@ -78,7 +91,7 @@ class TargetSmoother(LeafSystem):
         n = self._n
         x = np.zeros(3 * n + 1)
         x[:n], x[2 * n : 3 * n], x[-1] = q, q, context.get_time()
-        state.set_value(x)
+        state.get_mutable_discrete_state(self._state).SetFromVector(x)
         return EventStatus.Succeeded()
 
     def _update(self, context, state):

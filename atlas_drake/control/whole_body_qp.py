@@ -66,17 +66,18 @@ set, and a solve asked again is the same solve (``benchmarks/bench_qp.py`` compa
 with a warm-started ``daqp.Model``, OSQP, quadprog and Drake's OsqpSolver on the same
 QPs, reduced and full: cold measured faster than the warm model's Python update). A
 failed solve holds the previous torques and is counted.
-``WholeBodyQpConfig.solve_period`` (default 5 ms, a multiple of the plant step) solves
-once per cycle, at whole multiples of the period and again when the support mode
-changes, and holds the torques in between; the sensing cycle (``sensors.period``)
-updates the estimate one plant step before each solve.
+``WholeBodyQpConfig.solve_period`` (default 5 ms, a multiple of the plant step): the
+controller solves once per cycle, in its ``robot.cycle.CONTROL`` phase (a quarter plant
+step before each multiple of the period, after the sensing cycle's estimate and the
+planner's decision for it), and at initialization. The torques are its discrete state,
+held between solves (a zero-order hold): the ``actuation`` output is that state, so no
+Python runs for the plant steps in between.
 
 Frames (Drake's monogram notation): W world, P pelvis, T utorso, S a sole frame (origin
 So at the centre of the sole's contact rectangle), Cm the CoM. Spatial vectors are
 ``[rotational; translational]``.
 """
 
-import copy
 import ctypes
 import math
 from collections import deque
@@ -87,12 +88,12 @@ import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 from scipy.linalg.lapack import dgesv, dposv, dpotrf, dtrtrs
 
 from atlas_drake.control.computed_torque import TICK_HISTORY
 from atlas_drake.control.config import ControllerConfig
-from atlas_drake.control.ports import declare_controller_ports
+from atlas_drake.control.ports import declare_controller_inputs
 from atlas_drake.control.wrench import DIAGNOSTIC_NAMES as _BASE_NAMES
 from atlas_drake.control.wrench import (
     FOOT_DIAGNOSTICS,
@@ -101,6 +102,7 @@ from atlas_drake.control.wrench import (
     friction_pyramid_wrenches,
 )
 from atlas_drake.robot.contact import SIDES, SOLE, STANCE_SIDES, SupportMode
+from atlas_drake.robot.cycle import CONTROL, event_offset
 from atlas_drake.robot.model import AtlasModel, level_anchor
 
 _kV = JacobianWrtVariable.kV
@@ -144,7 +146,7 @@ QP_DIAGNOSTICS = (
     "swing_sole_error",  # |p_WSo_d - p_WSo| of the swing sole (0 in double support) [m]
     "swing_sole_rotation_error",  # |log(R_WS_d R_WS^T)| of the swing sole [rad]
     "base_residual",  # |M_b v' + h_b - G_b beta| of the QP's solution [N, N m]
-    "qp_held",  # 1 when this tick held the last solve's torques (solve_period) [-]
+    "qp_held",  # 1 when judged at a later estimate than the torques were solved from [-]
 )
 DIAGNOSTIC_NAMES = tuple(_BASE_NAMES) + QP_DIAGNOSTICS
 _NF = len(FOOT_DIAGNOSTICS)
@@ -156,10 +158,10 @@ _TASK_SLICE = slice(_I[TASK_NAMES[0]], _I[TASK_NAMES[-1]] + 1)  # contiguous in 
 _TASK_RESIDUAL = TASK_NAMES.index("base_residual")
 #: Stance sides by support-mode value.
 _STANCE = {int(mode): STANCE_SIDES[mode] for mode in SupportMode}
-_EMPTY = np.zeros(0)
-#: The solve record (discrete state): what a held tick repeats, and what a solve needs
-#: of the last one. Scalars, then the torques u (n) [N m], then the TASK_NAMES values.
-_RECORD_SCALARS = ("cycle", "mode", "failures", "status", "iterations", "solver", "solve_us")
+#: The solve record (discrete state): the last solve's figures, then its TASK_NAMES
+#: values, then the estimated state it solved from (nq + nv). solve_time is NaN before
+#: the first solve.
+_RECORD_SCALARS = ("solve_time", "mode", "failures", "status", "iterations", "solver", "solve_us")
 _R = {name: i for i, name in enumerate(_RECORD_SCALARS)}
 
 
@@ -258,7 +260,8 @@ class _ModeQp:
 
 
 class QpSolution:
-    """What one tick computed (the cache entry); arrays belong to this solution."""
+    """What one solve computed, or (``held``) a solve's record judged at a later state;
+    arrays belong to this solution."""
 
     def __init__(self, num_joints: int):
         self.u = np.zeros(num_joints)  # actuation, actuator order [N m]
@@ -274,11 +277,8 @@ class QpSolution:
         self.Jc = ()  # J_V_WS_S (6, nv) of each stance sole
         self.bias = ()  # J'_S v (6) of each stance sole
         self.task = np.zeros(0)  # task errors, TASK_NAMES order (empty before a solve)
-        self.held = False  # True when this tick held the last solve (solve_period)
-        self.cycle = -1  # the solve_period cycle of this tick
+        self.held = False  # True when judged at a later estimate than solved from
         self.mode = int(SupportMode.DOUBLE)  # the support mode solved for
-        # A held tick leaves M, h, Jc and bias None: its diagnostics take them at the
-        # tick's own state (the wrench the held torques imply now).
 
 
 class WholeBodyQpController(LeafSystem):
@@ -293,21 +293,24 @@ class WholeBodyQpController(LeafSystem):
     - ``support_mode`` (1): a ``SupportMode`` value (0 both feet, 1 left, 2 right).
 
     Output ports:
-    - ``actuation`` (30): joint torques in actuator order [N m].
+    - ``actuation`` (30): joint torques in actuator order [N m], the discrete state the
+      last solve set (no direct feedthrough).
     - ``diagnostics`` (``len(DIAGNOSTIC_NAMES)`` = 44): ``control.DIAGNOSTIC_NAMES`` at
       the same indices (per foot the contact wrench the output torques imply at So in S,
-      found by the constrained forward dynamics with the stance soles held, its CoP,
-      margins and feasibility; the QP's base residual, overall feasibility, solver 3 =
-      QP or 4 = QP failed and the last torques held, clamp count), then
-      ``QP_DIAGNOSTICS``: DAQP status, iterations, failure count, solve time and the task
-      errors.
+      found by the constrained forward dynamics with the stance soles held, at the
+      estimated state when read; its CoP, margins and feasibility; the QP's base
+      residual, overall feasibility, solver 3 = QP or 4 = QP failed and the last torques
+      held, clamp count), then ``QP_DIAGNOSTICS``: DAQP status, iterations, failure count,
+      solve time and the task errors of the last solve, and ``qp_held``.
 
-    ``tick_times_us``: wall time of each tick that solved [us] (a held tick costs
-    about 30 us and is not recorded). What a held tick repeats (the torques, the solve's
-    figures) and the failure count are the Context's discrete state (the solve record).
-    Only the last solve's key and solution (a solve asked again at the same instant on
-    the same inputs and record returns it, a failed one too, and is not timed again) and
-    the timing records live in this object.
+    Discrete state: the torques (30) [N m] and the solve record (the last solve's
+    figures, task errors and the estimated state it solved from). Events: a periodic
+    discrete update (the solve, ``solve_period``, ``robot.cycle.CONTROL`` phase), the same
+    at initialization, and as a forced discrete update (``CalcForcedDiscreteVariableUpdate``
+    solves at a context's inputs, as a unit test or notebook may want).
+
+    ``tick_times_us``: wall time of each solve [us]. Only these timing records live in
+    this object; everything a solve leaves for the next is in the Context.
     """
 
     #: Names of the ``diagnostics`` entries (callers label the trace with them).
@@ -381,29 +384,27 @@ class WholeBodyQpController(LeafSystem):
         self._diag_v = np.full(nv, cfg.acceleration_weight)
         self._diag_v[6 + self._vj] += self._w_q
         self._diag_v[:3] += cfg.pelvis_weight
-        # The solve record (discrete state, _RECORD_SCALARS, u, TASK_NAMES), updated each
-        # plant step from the tick's solution: a solve is held for the rest of its
-        # solve_period cycle (cycle k: k * solve_period <= t < (k + 1) * solve_period)
-        # while the support mode stays. Cycle -1: nothing solved yet.
-        self._solve_period = cfg.solve_period
-        # The last solve's inputs and solution: a solve asked again at the same instant
-        # with the same inputs (and record) returns it (``_calc_solution``).
-        self._last_key, self._last_solution = None, None
-        record = np.zeros(len(_RECORD_SCALARS) + n + len(TASK_NAMES))
-        record[_R["cycle"]] = -1.0
-        self._u_slice = slice(len(_RECORD_SCALARS), len(_RECORD_SCALARS) + n)
-        self._task_slice = slice(self._u_slice.stop, len(record))
+        # The solve record (discrete state: _RECORD_SCALARS, TASK_NAMES, x solved from).
+        self._task_slice = slice(len(_RECORD_SCALARS), len(_RECORD_SCALARS) + len(TASK_NAMES))
+        self._x_slice = slice(self._task_slice.stop, self._task_slice.stop + nq + nv)
+        record = np.zeros(self._x_slice.stop)
+        record[_R["solve_time"]] = np.nan
         self._record = self.DeclareDiscreteState(record)
-        step = plant.time_step() if plant.time_step() > 0.0 else cfg.solve_period
-        self.DeclarePeriodicDiscreteUpdateEvent(step, 0.0, self._update_record)
+        self._torques = self.DeclareDiscreteState(n)
+        offset = event_offset(cfg.solve_period, plant.time_step(), CONTROL)
+        self.DeclarePeriodicDiscreteUpdateEvent(cfg.solve_period, offset, self._solve_update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._solve_update)
+        self.DeclareForcedDiscreteUpdateEvent(self._solve_update)
         self._tolerance = config.feasibility_tolerance
         # FK of q_d: the positions with the pelvis at the world origin (P = W).
         plant.SetPositions(self._context_d, q_nominal)
         plant.SetFreeBodyPose(self._context_d, self._pelvis, RigidTransform())
         self._q_d_full = plant.GetPositions(self._context_d).copy()
 
-        declare_controller_ports(
-            self, nq, nv, n, lambda: QpSolution(n), "whole-body QP solution", len(DIAGNOSTIC_NAMES)
+        declare_controller_inputs(self, nq, nv, n)
+        self.DeclareStateOutputPort("actuation", self._torques)
+        self.DeclareVectorOutputPort(
+            "diagnostics", BasicVector(len(DIAGNOSTIC_NAMES)), self._calc_diagnostics
         )
 
     @property
@@ -412,83 +413,71 @@ class WholeBodyQpController(LeafSystem):
         ``STAGES`` [us] (arrays of len(STAGES))."""
         return [np.diff(stamps) * 1e6 for stamps in self._stage_stamps]
 
+    def last_solve(self, context) -> dict:
+        """The solve record of a (controller) context: ``solve_time`` [s] (NaN before the
+        first solve), ``mode``, ``failures``, ``status``, ``iterations``, ``solver``,
+        ``solve_us``, then ``task`` (TASK_NAMES order) and ``x``, the estimated state it
+        solved from (nq + nv)."""
+        record = context.get_discrete_state(self._record).get_value()
+        out = {name: float(record[i]) for i, name in enumerate(_RECORD_SCALARS)}
+        out["task"], out["x"] = record[self._task_slice].copy(), record[self._x_slice].copy()
+        return out
+
     def solve_failures(self, context) -> int:
         """Failed QP solves since the start of the simulation of ``context`` (a context of
         this system; each failure held the previous torques)."""
         return int(context.get_discrete_state(self._record).get_value()[_R["failures"]])
 
     # ------------------------------------------------------------------ solve
-    def _calc_solution(self, context, value) -> None:
+    def _solve_update(self, context, discrete_state):
+        """The solve: the torques and the record from this instant's inputs."""
         start = perf_counter()
-        sol = value.get_mutable_value()
-        time = context.get_time()
-        cycle = int(np.floor(time / self._solve_period + 1e-6))
         mode = int(self._mode_port.Eval(context)[0])
         if mode not in self._qps:
             mode = int(SupportMode.DOUBLE)
         record = context.get_discrete_state(self._record).get_value()
-        sol.cycle, sol.mode = cycle, mode
-        if record[_R["cycle"]] == cycle and record[_R["mode"]] == mode:
-            # Within the cycle of the last solve (solve_period > the plant step), and the
-            # support mode unchanged: hold the last solution.
-            self._held(record, mode, sol)
-            return
+        u_last = context.get_discrete_state(self._torques).get_value()
         x = self._state_port.Eval(context)
         desired = self._desired_port.Eval(context)
         accel = self._accel_port.Eval(context) if self._accel_port.HasValue(context) else None
-        key = (
-            time,
-            mode,
-            x.tobytes(),
-            desired.tobytes(),
-            None if accel is None else accel.tobytes(),
-            record.tobytes(),
-        )
-        if key == self._last_key:
-            # The same inputs as the last solve: its solution (a logger read the outputs
-            # at this instant before another system's update made the cache stale, e.g.
-            # the planner's, which leaves these values as they were).
-            sol.__dict__.update(self._last_solution.__dict__)
-            sol.u = sol.u.copy()
-            return
         for set_threads in self._blas_thread_setters:
             set_threads(1)  # this thread only (see _openblas_local_thread_setters)
-        self._solve(sol, record, x, desired, accel, mode)
-        sol.held = False
-        self._last_key = key
-        self._last_solution = copy.copy(sol)
+        sol = QpSolution(self._n)
+        self._solve(sol, int(record[_R["failures"]]), u_last, x, desired, accel, mode)
+        values = np.empty(record.size)
+        values[_R["solve_time"]], values[_R["mode"]] = context.get_time(), mode
+        values[_R["failures"]] = sol.failures
+        values[_R["status"]], values[_R["iterations"]] = sol.status, sol.iterations
+        values[_R["solver"]], values[_R["solve_us"]] = sol.solver, sol.solve_us
+        values[self._task_slice] = sol.task
+        values[self._x_slice] = x
+        discrete_state.get_mutable_vector(self._record).SetFromVector(values)
+        discrete_state.get_mutable_vector(self._torques).SetFromVector(sol.u)
         self.tick_times_us.append(1e6 * (perf_counter() - start))
+        return EventStatus.Succeeded()
 
-    def _held(self, record: np.ndarray, mode: int, sol: QpSolution) -> None:
-        """The solution of a held tick: the record's torques and figures."""
-        sol.u = record[self._u_slice].copy()
-        sol.task = record[self._task_slice].copy()
+    def _recorded(self, context) -> QpSolution:
+        """The last solve, from the Context: its torques and figures, and (``held``)
+        whether this context's estimate is a later one than it solved from."""
+        record = context.get_discrete_state(self._record).get_value()
+        sol = QpSolution(self._n)
+        sol.u = context.get_discrete_state(self._torques).get_value().copy()
+        solved = not math.isnan(record[_R["solve_time"]])
+        if solved:
+            sol.task = record[self._task_slice].copy()
+        sol.mode = int(record[_R["mode"]])
         sol.status, sol.iterations = int(record[_R["status"]]), int(record[_R["iterations"]])
         sol.failures, sol.solver = int(record[_R["failures"]]), record[_R["solver"]]
         sol.solve_us = record[_R["solve_us"]]
-        sol.stance = _STANCE[mode]
-        sol.beta, sol.M, sol.h, sol.Jc, sol.bias = _EMPTY, None, None, (), ()
-        sol.held = True
+        sol.stance = _STANCE[sol.mode] if solved else ()
+        x = self._state_port.Eval(context)
+        sol.held = not (solved and np.array_equal(x, record[self._x_slice]))
+        return sol
 
-    def _update_record(self, context, discrete_state):
-        """Each plant step: a tick that solved becomes the record (held ticks keep it)."""
-        sol = self._solution.Eval(context)
-        if not sol.held:
-            record = discrete_state.get_mutable_vector(self._record)
-            values = np.zeros(record.size())
-            values[_R["cycle"]] = sol.cycle
-            values[_R["mode"]] = sol.mode
-            values[_R["failures"]] = sol.failures
-            values[_R["status"]], values[_R["iterations"]] = sol.status, sol.iterations
-            values[_R["solver"]], values[_R["solve_us"]] = sol.solver, sol.solve_us
-            values[self._u_slice] = sol.u
-            values[self._task_slice] = sol.task
-            record.SetFromVector(values)
-        return EventStatus.Succeeded()
-
-    def _solve(self, sol: QpSolution, record, x, desired, accel, mode: int) -> None:
+    def _solve(self, sol: QpSolution, failures: int, u_last, x, desired, accel, mode: int):
         """Solves the QP of support ``mode`` at the estimated state ``x``, the desired
-        state ``desired`` and acceleration ``accel`` (None: zero) into ``sol``."""
+        state ``desired`` and acceleration ``accel`` (None: zero) into ``sol``; a failed
+        solve keeps ``u_last`` and counts one more than ``failures``."""
         plant, ctx, cfg, world = self._plant, self._context, self._cfg, self._world
         n = self._n
         stance = _STANCE[mode]
@@ -632,7 +621,7 @@ class WholeBodyQpController(LeafSystem):
         stamps.append(perf_counter())
         sol.solve_us = 1e6 * (stamps[-1] - stamps[-2])
         sol.status, sol.iterations = status, iterations
-        sol.stance, sol.M, sol.h, sol.Jc, sol.bias = stance, M, h, Jc, bc
+        sol.stance, sol.mode, sol.M, sol.h, sol.Jc, sol.bias = stance, mode, M, h, Jc, bc
         if status >= 1:
             vdot = v0 + V @ beta
             u = (tau0 + qp.A @ beta)[self._vj]
@@ -642,12 +631,12 @@ class WholeBodyQpController(LeafSystem):
             base = M[:6] @ vdot + h[:6] - G_b @ beta
             com_task = _norm(F_W @ beta / self._mass + self._gravity - a_com)
         else:
-            u = record[self._u_slice].copy()  # the last torques sent
+            u = u_last.copy()  # the last torques sent
             sol.solver = SOLVER_QP_FAILED
             sol.beta = np.zeros(nb)
             base = np.full(6, np.nan)
             com_task = float("nan")
-        sol.failures = int(record[_R["failures"]]) + (status < 1)
+        sol.failures = failures + (status < 1)
         sol.u = u
         stamps.append(perf_counter())
         self._stage_stamps.append(stamps)
@@ -722,15 +711,12 @@ class WholeBodyQpController(LeafSystem):
         return out
 
     # ---------------------------------------------------------------- outputs
-    def _calc_actuation(self, context, output) -> None:
-        output.SetFromVector(self._solution.Eval(context).u)
-
     def _calc_diagnostics(self, context, output) -> None:
-        sol = self._solution.Eval(context)
-        if sol.held and sol.stance:  # the held torques judged at this tick's state
+        """The last solve's torques judged at this context's estimated state."""
+        sol = self._recorded(context)
+        if sol.stance:
             x = self._state_port.Eval(context)
             self._plant.SetPositionsAndVelocities(self._context, x)
-            sol = copy.copy(sol)  # the cached solution stays as the tick computed it
             sol.M, sol.h, sol.Jc, sol.bias = self._contact_dynamics(x[self._nq :], sol.stance)
         output.SetFromVector(self.diagnostics_vector(sol))
 

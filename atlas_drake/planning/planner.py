@@ -30,6 +30,7 @@ from atlas_drake.planning.footsteps import FootstepError, FootstepPlan
 from atlas_drake.planning.phases import GaitCycle
 from atlas_drake.planning.plan import PLANNER_STATUS_NAMES, GaitPhase, Plan
 from atlas_drake.planning.robot_view import RobotView
+from atlas_drake.robot.cycle import PLANNING, event_offset
 from atlas_drake.robot.model import AtlasModel
 from atlas_drake.safety.config import SafetyConfig
 from atlas_drake.safety.status import SAFETY_STATUS_NAMES
@@ -161,7 +162,13 @@ class GaitPlanner(LeafSystem):
             AbstractValue.Make(Learners(copy.deepcopy(agents), copy.deepcopy(rng)))
         )
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(config.planner_period, 0.0, self._update)
+        # Each tick in the PLANNING phase (robot.cycle): from the estimate of the state at
+        # the tick, before the controller's solve for it.
+        self.DeclarePeriodicUnrestrictedUpdateEvent(
+            config.planner_period,
+            event_offset(config.planner_period, plant.time_step(), PLANNING),
+            self._update,
+        )
         plan_ticket = {self.abstract_state_ticket(self._plan)}
         self.DeclareVectorOutputPort(
             "proposed_joint_targets", 2 * n, self._calc_targets, prerequisites_of_calc=plan_ticket

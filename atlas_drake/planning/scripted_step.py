@@ -24,6 +24,7 @@ from atlas_drake.kinematics.motion import Hold, JointPath, PostureShift
 from atlas_drake.kinematics.posture import PostureSolver, PostureTasks, sole_poses, swing_joint_path
 from atlas_drake.planning.config import LoadTransferConfig
 from atlas_drake.robot.contact import SupportMode, other_side, single_support, touched_down
+from atlas_drake.robot.cycle import PLANNING, event_offset
 from atlas_drake.robot.model import AtlasModel, foot_normal_forces
 
 
@@ -88,7 +89,9 @@ class ScriptedStep(LeafSystem):
         self.DeclareVectorOutputPort("desired_acceleration", n, self._calc_desired_acceleration)
         self.DeclareVectorOutputPort("support_mode", 1, self._calc_support_mode)
         self.DeclareVectorOutputPort("step_status", 3, self._calc_status)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(  # the PLANNING phase (robot.cycle)
+            period, event_offset(period, plant.time_step(), PLANNING), self._update
+        )
 
     # ------------------------------------------------------------ outputs
     def _calc_desired_state(self, context, output):

@@ -18,6 +18,7 @@ from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from atlas_drake.robot.contact import SIDES, left_load_share, normalize_mode, stance_sides
+from atlas_drake.robot.cycle import PLANNING, event_offset
 from atlas_drake.robot.model import AtlasModel, level_anchor
 from atlas_drake.safety.config import SafetyConfig
 from atlas_drake.safety.falls import body_touches, fall_message, fall_reason, non_foot_geometry_ids
@@ -140,8 +141,10 @@ class SupportPolygonSafety(LeafSystem):
         )
         self._approved_index = self.DeclareDiscreteState(2 * n)
         self._status_index = self.DeclareDiscreteState(len(SAFETY_STATUS_NAMES))
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            period_sec=config.update_period, offset_sec=0.0, update=self._update
+        self.DeclarePeriodicDiscreteUpdateEvent(  # the PLANNING phase (robot.cycle)
+            period_sec=config.update_period,
+            offset_sec=event_offset(config.update_period, plant.time_step(), PLANNING),
+            update=self._update,
         )
         self.DeclareInitializationDiscreteUpdateEvent(update=self._initialize)
         self.DeclareForcedDiscreteUpdateEvent(self._update)

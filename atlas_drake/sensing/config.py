@@ -21,8 +21,8 @@ class SensorsConfig:
 
     mode: str = "noisy"  # "noisy": sensors and estimator; "perfect": the plant's exact state
     # The robot computer's sensing cycle: the instruments are read and the estimator
-    # updated once per period (200 Hz), one plant step before each controller solve
-    # (controller.whole_body_qp.solve_period). A multiple of plant_config.time_step.
+    # updated once per period (200 Hz), before the planner and the controller's solve of
+    # the same cycle (robot.cycle). A multiple of plant_config.time_step.
     period: float = 0.005  # [s]
     noise_scale: float = 1.0  # multiplies every noise level below [-]
     # Joint encoders: a 16-bit absolute encoder per joint (humanoid joint encoders are

@@ -1,6 +1,7 @@
 """StateEstimator: the plant state as the robot knows it, from its instruments.
 
-Each sensing cycle (``config.period``, at its reading step: ``sensors.SensingCycle``):
+Each sensing cycle (``config.period``, in its ``robot.cycle.SENSING`` phase: after the
+plant's step to the tick, before the planner and the controller read the estimate):
 
 1. Orientation R_WP from the IMU's attitude output; angular velocity w_WP = R_WP w_P
    from the gyroscope.
@@ -30,9 +31,10 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from atlas_drake.robot.contact import SIDES
+from atlas_drake.robot.cycle import SENSING, event_offset
 from atlas_drake.robot.model import AtlasModel
 from atlas_drake.sensing.config import SensorsConfig
-from atlas_drake.sensing.sensors import GRAVITY_W, SensingCycle
+from atlas_drake.sensing.sensors import GRAVITY_W
 
 # Discrete state layout.
 _P, _V, _ANCHOR_L, _ANCHOR_R, _CONTACT, _VJ = (
@@ -97,8 +99,9 @@ class StateEstimator(LeafSystem):
         self._state = self.DeclareDiscreteState(self._initial_state(self._x0))
         # The output starts at x0 (other systems' initialization events read it).
         self._estimate = self.DeclareDiscreteState(self._x0.copy())
-        self._cycle = SensingCycle(config.period, time_step)
-        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            config.period, event_offset(config.period, time_step, SENSING), self._update
+        )
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclareStateOutputPort("estimated_state", self._estimate)
 
@@ -123,8 +126,6 @@ class StateEstimator(LeafSystem):
         return EventStatus.Succeeded()
 
     def _update(self, context, discrete_state):
-        if not self._cycle.reads_at(context.get_time()):
-            return EventStatus.DidNothing()
         s = context.get_discrete_state(self._state).get_value().copy()
         x = self._odometry(context, s, first=False)
         discrete_state.get_mutable_vector(self._state).SetFromVector(s)

@@ -4,8 +4,9 @@
 
 - Drake's ``Gyroscope`` and ``Accelerometer`` on the pelvis (sensor frame = pelvis
   frame P), fed by the plant's body poses, velocities and accelerations;
-- a ``RandomSource`` of standard normal samples, one vector per plant step: the noise,
-  whose generator state lives in the Context (``diagram.SetRandomContext`` seeds it);
+- a ``RandomSource`` of standard normal samples, one vector per sensing cycle
+  ``config.period`` (every reading in a cycle sees the same sample): the noise, whose
+  generator state lives in the Context (``diagram.SetRandomContext`` seeds it);
 - ``Instruments``, which turns the true state, the ankle joints' reaction forces, the
   IMU's ideal measurements and the noise into what a robot reads.
 
@@ -31,6 +32,7 @@ from pydrake.systems.primitives import RandomSource
 from pydrake.systems.sensors import Accelerometer, Gyroscope
 
 from atlas_drake.robot.contact import SIDES
+from atlas_drake.robot.cycle import SENSING, event_offset
 from atlas_drake.robot.model import AtlasModel
 from atlas_drake.sensing.config import SensorsConfig
 
@@ -131,7 +133,7 @@ class Instruments(LeafSystem):
     - ``foot_normal_forces`` (2): the f_z of ``foot_wrenches`` (left, right) [N].
 
     Discrete state (3): the attitude drift, a rotation vector [rad] (a random walk, one
-    step per sensing cycle ``config.period``, at its reading step: ``SensingCycle``).
+    step per sensing cycle ``config.period``, in its ``robot.cycle.SENSING`` phase).
 
     The outputs are computed from the inputs when read: the estimator reads them once
     per sensing cycle, the planner reads ``foot_normal_forces`` (touch-down) at its own
@@ -184,8 +186,9 @@ class Instruments(LeafSystem):
         self._accel_port = self.DeclareVectorInputPort("accelerometer", 3)
         self._noise_port = self.DeclareVectorInputPort("noise", NOISE_SIZE)
         self._drift = self.DeclareDiscreteState(3)
-        self._cycle = SensingCycle(config.period, time_step)
-        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update_drift)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            config.period, event_offset(config.period, time_step, SENSING), self._update_drift
+        )
         # Two cache entries: the foot sensors alone are read more often (the planner's
         # touch-down test, at its own rate) than the encoders and the IMU.
         readings = {}
@@ -220,8 +223,6 @@ class Instruments(LeafSystem):
         return calc
 
     def _update_drift(self, context, discrete_state):
-        if not self._cycle.reads_at(context.get_time()):
-            return EventStatus.DidNothing()
         noise = self._noise_port.Eval(context)[_SLICES["drift"]]
         drift = context.get_discrete_state(self._drift).get_value()
         discrete_state.get_mutable_vector(self._drift).SetFromVector(
@@ -310,26 +311,6 @@ class TrueFootForces(LeafSystem):
         output.SetFromVector([forces[s] for s in SIDES])
 
 
-class SensingCycle:
-    """Which plant steps are reading steps: the last step of each sensing cycle.
-
-    The instruments are read and the estimate updated at t = (k + 1) P - dt (P the
-    cycle ``period``, dt the plant step), so the controller, which solves at whole
-    multiples of its period, reads an estimate one plant step old (as at a 1 kHz cycle).
-    The systems declare their updates at every plant step and act on the reading steps
-    only: a periodic event at offset P - dt would be timed ``offset + k P`` in floating
-    point, a hair off the plant's step times about a third of the time.
-    """
-
-    def __init__(self, period: float, time_step: float):
-        self.time_step = float(time_step)
-        self.steps = max(int(round(period / time_step)), 1)  # plant steps a cycle
-
-    def reads_at(self, time: float) -> bool:
-        """True when the plant step at ``time`` [s] is a reading step."""
-        return (int(round(time / self.time_step)) + 1) % self.steps == 0
-
-
 def add_sensors(
     builder: DiagramBuilder,
     plant: MultibodyPlant,
@@ -341,7 +322,7 @@ def add_sensors(
     """Adds the IMU, the noise source and the ``Instruments`` (named ``instruments``),
     connected to the plant; returns the Instruments.
 
-    The sensing cycle is ``config.period`` (``SensingCycle``); ``nominal_plant`` (the
+    The sensing cycle is ``config.period`` (``robot.cycle``); ``nominal_plant`` (the
     robot's own model; default ``plant``) gives the feet's masses the force-torque
     sensors compensate."""
     pelvis = model.pelvis(plant)
@@ -360,7 +341,7 @@ def add_sensors(
         accel.get_body_accelerations_input_port(),
     )
     noise = builder.AddNamedSystem(
-        "sensor_noise", RandomSource(RandomDistribution.kGaussian, NOISE_SIZE, time_step)
+        "sensor_noise", RandomSource(RandomDistribution.kGaussian, NOISE_SIZE, config.period)
     )
     instruments = builder.AddNamedSystem(
         "instruments", Instruments(plant, model, config, time_step, nominal_plant)

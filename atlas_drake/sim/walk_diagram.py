@@ -61,6 +61,7 @@ def walk_targets(agents: dict, rng: np.random.Generator) -> TargetFactory:
                 sc.gait.smoother_natural_frequency,
                 safety_config.update_period,
                 parts.plant.num_positions(),
+                parts.plant.time_step(),
             ),
         )
         builder.Connect(

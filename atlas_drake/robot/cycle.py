@@ -1,0 +1,42 @@
+"""The control cycle's pipeline: when, within a plant step, each role acts.
+
+The plant steps at m dt (dt its time step). A role of period T acts at k T - lead dt
+(k = 1, 2, ...), ``lead`` a fraction of a plant step: strictly between two plant steps,
+so that
+
+1. its events never coincide with a plant step in floating point (an event at
+   k T + offset with offset a whole number of plant steps is a hair off m dt about a
+   third of the time, on either side of the step), and
+2. the roles act in order, each reading what the one before it wrote, in the interval
+   before the plant step at k T:
+
+   - ``SENSING``: the instruments are read (from the state the plant's last step
+     gave) and the estimate is updated;
+   - ``PLANNING``: the planner decides from that estimate (an unrestricted update);
+     then, at the same instant, the safety system checks its proposal and the smoother
+     takes the targets approved before (discrete updates: Drake's Simulator applies an
+     instant's unrestricted updates before its discrete ones);
+   - ``CONTROL``: the controller solves; its torques act from the plant step at k T.
+
+So the torques of the step at k T are solved from the estimate of the state at k T and
+the planner's decision of that same interval, and between two solves no role runs at
+all: the plant's actuation is the controller's state (a zero-order hold, as on the
+robot). The first tick of each role is its initialization event, at t = 0.
+"""
+
+#: Fractions of a plant step by which each role acts before its tick (module docstring).
+SENSING, PLANNING, CONTROL = 0.75, 0.5, 0.25
+
+
+def event_offset(period: float, time_step: float, lead: float) -> float:
+    """The offset [s] of a periodic event of ``period`` [s] that acts ``lead`` plant
+    steps (of ``time_step`` [s]; 0 for a continuous plant) before each tick k period,
+    k >= 1: ``period - lead * time_step``. Raises ValueError when the period is not
+    longer than that lead (the event would fall at or before t = 0)."""
+    offset = period - lead * time_step
+    if offset <= 0.0:
+        raise ValueError(
+            f"a period of {period:g} s is too short to act {lead:g} of a plant step "
+            f"({time_step:g} s) before its tick"
+        )
+    return offset
