@@ -42,6 +42,12 @@ def _hanging_feet(atlas):
 def _instruments(atlas, config, noise):
     dut = Instruments(atlas.plant, atlas.model, config, DT)
     ctx = dut.CreateDefaultContext()
+    _fix_inputs(atlas, dut, ctx, noise)
+    dut.ExecuteForcedEvents(ctx)  # a sample at these inputs
+    return dut, ctx
+
+
+def _fix_inputs(atlas, dut, ctx, noise):
     dut.GetInputPort("true_state").FixValue(ctx, _x0(atlas))
     reactions, poses = _hanging_feet(atlas)
     for name, value in (("reaction_forces", reactions), ("body_poses", poses)):
@@ -52,7 +58,6 @@ def _instruments(atlas, config, noise):
     dut.GetInputPort("gyro").FixValue(ctx, [0.1, -0.2, 0.3])
     dut.GetInputPort("accelerometer").FixValue(ctx, [0.0, 0.0, 9.81])
     dut.GetInputPort("noise").FixValue(ctx, noise)
-    return dut, ctx
 
 
 def test_instruments_without_noise_read_the_truth(atlas):
@@ -88,14 +93,26 @@ def test_instruments_add_each_noise_with_its_level_and_quantise(atlas):
     assert np.max(np.abs(q - atlas.q_nominal[atlas.model.q_index])) <= 0.005 + 1e-12
 
 
-def test_the_attitude_drift_is_a_random_walk_in_the_context(atlas):
-    config = SensorsConfig(noise_scale=1.0)
-    dut, ctx = _instruments(atlas, config, np.ones(NOISE_SIZE))
-    for k in range(4):  # 4 sensing cycles
-        ctx.SetTime((k + 1) * PERIOD - 0.75 * DT)
-        ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
+def test_the_attitude_drift_is_a_random_walk_and_the_readings_are_held(atlas):
+    from pydrake.systems.analysis import Simulator
+
+    config = SensorsConfig(noise_scale=1.0, encoder_resolution=0.0)
+    dut, _ = _instruments(atlas, config, np.ones(NOISE_SIZE))
+    simulator = Simulator(dut)
+    ctx = simulator.get_mutable_context()
+    _fix_inputs(atlas, dut, ctx, np.ones(NOISE_SIZE))
+    simulator.Initialize()  # a sample, the drift not stepped
+    joints = dut.GetOutputPort("joint_positions")
+    q0 = joints.Eval(ctx).copy()
+    x = _x0(atlas)
+    x[atlas.model.q_index[0]] += 0.1  # the first joint moves ...
+    dut.GetInputPort("true_state").FixValue(ctx, x)
+    simulator.AdvanceTo(PERIOD - DT)  # ... before the first sensing instant: held
+    np.testing.assert_array_equal(joints.Eval(ctx), q0)
+    simulator.AdvanceTo(4 * PERIOD - 0.5 * DT)  # 4 sensing instants
+    assert joints.Eval(ctx)[0] == pytest.approx(q0[0] + 0.1)
     step = config.attitude_drift * np.sqrt(PERIOD)  # one random-walk step per cycle
-    np.testing.assert_allclose(ctx.get_discrete_state().get_vector().get_value(), 4 * step)
+    np.testing.assert_allclose(ctx.get_discrete_state(0).get_value(), 4 * step)
 
 
 def _estimator(atlas, standing=(True, True), accel=(0.0, 0.0, 9.81)):

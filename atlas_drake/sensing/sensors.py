@@ -22,11 +22,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.systems.framework import (
-    BasicVector,
     DiagramBuilder,
     EventStatus,
     LeafSystem,
-    ValueProducer,
 )
 from pydrake.systems.primitives import RandomSource
 from pydrake.systems.sensors import Accelerometer, Gyroscope
@@ -52,6 +50,16 @@ for _name, _size in NOISE_BLOCKS.items():
     _SLICES[_name] = slice(_start, _start + _size)
     _start += _size
 NOISE_SIZE = _start
+#: The Instruments' outputs (readings) and their sizes.
+READING_SIZES = {
+    "joint_positions": 30,
+    "joint_velocities": 30,
+    "imu_angular_velocity": 3,
+    "imu_linear_acceleration": 3,
+    "imu_orientation": 4,
+    "foot_wrenches": 12,
+    "foot_normal_forces": 2,
+}
 GRAVITY_W = np.array([0.0, 0.0, -9.81])  # [m/s^2]
 
 
@@ -122,7 +130,7 @@ class Instruments(LeafSystem):
     - ``accelerometer`` (3): the Accelerometer's specific force of P, in P [m/s^2].
     - ``noise`` (NOISE_SIZE): standard normal samples (NOISE_BLOCKS).
 
-    Output ports:
+    Output ports (``READING_SIZES``), each the reading of the last sensing instant:
     - ``joint_positions`` (30): encoder angles, actuator order, noisy and quantised [rad].
     - ``joint_velocities`` (30): joint velocities, actuator order, noisy [rad/s].
     - ``imu_angular_velocity`` (3): w_WP in P, noisy [rad/s].
@@ -132,12 +140,15 @@ class Instruments(LeafSystem):
       [torque; force], noisy [N m, N].
     - ``foot_normal_forces`` (2): the f_z of ``foot_wrenches`` (left, right) [N].
 
-    Discrete state (3): the attitude drift, a rotation vector [rad] (a random walk, one
-    step per sensing cycle ``config.period``, in its ``robot.cycle.SENSING`` phase).
+    Discrete state: the attitude drift (3), a rotation vector [rad] (a random walk, one
+    step per sensing cycle); then the readings, one group per output port.
 
-    The outputs are computed from the inputs when read: the estimator reads them once
-    per sensing cycle, the planner reads ``foot_normal_forces`` (touch-down) at its own
-    rate.
+    The instruments are sampled once per sensing cycle ``config.period``, in its
+    ``robot.cycle.SENSING`` phase (an unrestricted update, so the estimator's discrete
+    update at the same instant reads the new readings), at initialization, and on a
+    forced unrestricted update (``ExecuteForcedEvents``; tests); between samples the
+    outputs hold (the planner reads ``foot_normal_forces``, for touch-down, at its own
+    rate). The outputs are the state: no Python runs when they are read.
     """
 
     def __init__(
@@ -186,51 +197,40 @@ class Instruments(LeafSystem):
         self._accel_port = self.DeclareVectorInputPort("accelerometer", 3)
         self._noise_port = self.DeclareVectorInputPort("noise", NOISE_SIZE)
         self._drift = self.DeclareDiscreteState(3)
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            config.period, event_offset(config.period, time_step, SENSING), self._update_drift
+        # The readings, held from one sensing instant to the next (a sample-and-hold),
+        # one discrete-state group per output port.
+        self._readings = {
+            name: self.DeclareDiscreteState(size) for name, size in READING_SIZES.items()
+        }
+        for name, index in self._readings.items():
+            self.DeclareStateOutputPort(name, index)
+        # Sampled in the SENSING phase (robot.cycle) as an unrestricted update, applied
+        # before the estimator's discrete update of the same instant reads the outputs;
+        # also at initialization, and as a forced update (tests).
+        self.DeclarePeriodicUnrestrictedUpdateEvent(
+            config.period, event_offset(config.period, time_step, SENSING), self._sample
         )
-        # Two cache entries: the foot sensors alone are read more often (the planner's
-        # touch-down test, at its own rate) than the encoders and the IMU.
-        readings = {}
-        for label, calc in (("encoder and IMU", self._calc_body), ("foot", self._calc_feet)):
-            readings[calc] = self.DeclareCacheEntry(
-                description=f"{label} readings",
-                value_producer=ValueProducer(allocate=lambda: AbstractValue.Make({}), calc=calc),
-                prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()},
-            )
-        for name, size, calc in (
-            ("joint_positions", 30, self._calc_body),
-            ("joint_velocities", 30, self._calc_body),
-            ("imu_angular_velocity", 3, self._calc_body),
-            ("imu_linear_acceleration", 3, self._calc_body),
-            ("imu_orientation", 4, self._calc_body),
-            ("foot_wrenches", 12, self._calc_feet),
-            ("foot_normal_forces", 2, self._calc_feet),
-        ):
-            entry = readings[calc]
-            self.DeclareVectorOutputPort(
-                name,
-                BasicVector(size),
-                self._output(entry, name),
-                prerequisites_of_calc={entry.ticket()},
-            )
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._sample_at_start)
+        self.DeclareForcedUnrestrictedUpdateEvent(self._sample_at_start)
 
-    @staticmethod
-    def _output(entry, name: str):
-        def calc(context, output):
-            output.SetFromVector(entry.Eval(context)[name])
-
-        return calc
-
-    def _update_drift(self, context, discrete_state):
+    def _sample(self, context, state):
+        """A sensing instant: the readings, then one random-walk step of the drift."""
+        self._sample_at_start(context, state)
         noise = self._noise_port.Eval(context)[_SLICES["drift"]]
         drift = context.get_discrete_state(self._drift).get_value()
-        discrete_state.get_mutable_vector(self._drift).SetFromVector(
+        state.get_mutable_discrete_state(self._drift).SetFromVector(
             drift + self._sigma["drift"] * noise
         )
         return EventStatus.Succeeded()
 
-    def _calc_body(self, context, value):
+    def _sample_at_start(self, context, state):
+        """The readings at the context's inputs (the drift unchanged)."""
+        readings = {**self._body_readings(context), **self._foot_readings(context)}
+        for name, index in self._readings.items():
+            state.get_mutable_discrete_state(index).SetFromVector(readings[name])
+        return EventStatus.Succeeded()
+
+    def _body_readings(self, context) -> dict:
         """The encoders' and the IMU's readings."""
         sigma = self._sigma
         x = self._state_port.Eval(context)
@@ -243,17 +243,15 @@ class Instruments(LeafSystem):
         accel = self._accel_port.Eval(context) + sigma["accel"] * noise[_SLICES["accel"]]
         drift = context.get_discrete_state(self._drift).get_value()
         error = drift + sigma["attitude"] * noise[_SLICES["attitude"]]
-        value.set_value(
-            {
-                "joint_positions": q,
-                "joint_velocities": v,
-                "imu_angular_velocity": gyro,
-                "imu_linear_acceleration": accel,
-                "imu_orientation": _attitude_reading(x[:4].tolist(), error.tolist()),
-            }
-        )
+        return {
+            "joint_positions": q,
+            "joint_velocities": v,
+            "imu_angular_velocity": gyro,
+            "imu_linear_acceleration": accel,
+            "imu_orientation": _attitude_reading(x[:4].tolist(), error.tolist()),
+        }
 
-    def _calc_feet(self, context, value):
+    def _foot_readings(self, context) -> dict:
         """The foot force-torque sensors' readings."""
         reactions = self._reaction_port.Eval(context)
         poses = self._poses_port.Eval(context)
@@ -263,7 +261,7 @@ class Instruments(LeafSystem):
                 reactions[ankle.joint_index], poses[ankle.foot_index]
             )
         wrenches += self._wrench_sigma * self._noise_port.Eval(context)[_SLICES["wrench"]]
-        value.set_value({"foot_wrenches": wrenches, "foot_normal_forces": wrenches[[5, 11]]})
+        return {"foot_wrenches": wrenches, "foot_normal_forces": wrenches[[5, 11]]}
 
 
 def _attitude_reading(q_WP: list, error: list) -> np.ndarray:
