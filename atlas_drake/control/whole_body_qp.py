@@ -80,6 +80,7 @@ So at the centre of the sole's contact rectangle), Cm the CoM. Spatial vectors a
 
 import ctypes
 import math
+import threading
 from collections import deque
 from time import perf_counter
 
@@ -303,8 +304,9 @@ class WholeBodyQpController(LeafSystem):
       held, clamp count), then ``QP_DIAGNOSTICS``: DAQP status, iterations, failure count,
       solve time and the task errors of the last solve, and ``qp_held``.
 
-    Discrete state: the torques (30) [N m] and the solve record (the last solve's
-    figures, task errors and the estimated state it solved from). Events: a periodic
+    Discrete state: the torques (30) [N m], the solve record (the last solve's figures,
+    task errors and the estimated state it solved from) and the solve's M, h and stance
+    sole Jacobians and biases (the diagnostics' own while the estimate is unchanged). Events: a periodic
     discrete update (the solve, ``solve_period``, ``robot.cycle.CONTROL`` phase), the same
     at initialization, and as a forced discrete update (``CalcForcedDiscreteVariableUpdate``
     solves at a context's inputs, as a unit test or notebook may want).
@@ -328,6 +330,7 @@ class WholeBodyQpController(LeafSystem):
         # Per solve, the perf_counter at each stage boundary (``stage_times_us``).
         self._stage_stamps: deque = deque(maxlen=TICK_HISTORY)
         self._blas_thread_setters = _openblas_local_thread_setters()
+        self._blas_single_threaded = set()  # threads whose BLAS is set single-threaded
         #: None, or a callable given each solve's QP data (benchmarks only).
         self.qp_recorder = None
         self._plant, self._model = plant, model
@@ -391,6 +394,11 @@ class WholeBodyQpController(LeafSystem):
         record[_R["solve_time"]] = np.nan
         self._record = self.DeclareDiscreteState(record)
         self._torques = self.DeclareDiscreteState(n)
+        # The solve's M (nv x nv), h (nv), and per side J_V_WS_S (6 x nv) and J'_S v (6)
+        # (zeros off stance): the diagnostics read them while the estimate is the one
+        # solved from, instead of computing them again.
+        self._jac_size = 6 * nv + 6
+        self._dynamics = self.DeclareDiscreteState(nv * nv + nv + len(SIDES) * self._jac_size)
         offset = event_offset(cfg.solve_period, plant.time_step(), CONTROL)
         self.DeclarePeriodicDiscreteUpdateEvent(cfg.solve_period, offset, self._solve_update)
         self.DeclareInitializationDiscreteUpdateEvent(self._solve_update)
@@ -440,8 +448,11 @@ class WholeBodyQpController(LeafSystem):
         x = self._state_port.Eval(context)
         desired = self._desired_port.Eval(context)
         accel = self._accel_port.Eval(context) if self._accel_port.HasValue(context) else None
-        for set_threads in self._blas_thread_setters:
-            set_threads(1)  # this thread only (see _openblas_local_thread_setters)
+        thread = threading.get_ident()
+        if thread not in self._blas_single_threaded:  # a thread-local setting: once
+            for set_threads in self._blas_thread_setters:
+                set_threads(1)  # this thread only (see _openblas_local_thread_setters)
+            self._blas_single_threaded.add(thread)
         sol = QpSolution(self._n)
         self._solve(sol, int(record[_R["failures"]]), u_last, x, desired, accel, mode)
         values = np.empty(record.size)
@@ -453,8 +464,29 @@ class WholeBodyQpController(LeafSystem):
         values[self._x_slice] = x
         discrete_state.get_mutable_vector(self._record).SetFromVector(values)
         discrete_state.get_mutable_vector(self._torques).SetFromVector(sol.u)
+        discrete_state.get_mutable_vector(self._dynamics).SetFromVector(self._packed(sol))
         self.tick_times_us.append(1e6 * (perf_counter() - start))
         return EventStatus.Succeeded()
+
+    def _packed(self, sol: QpSolution) -> np.ndarray:
+        """The ``_dynamics`` state of a solve (its M, h, sole Jacobians and biases)."""
+        nv, size = self._nv, self._jac_size
+        out = np.zeros(nv * nv + nv + len(SIDES) * size)
+        out[: nv * nv], out[nv * nv : nv * nv + nv] = sol.M.reshape(-1), sol.h
+        for J, bias, side in zip(sol.Jc, sol.bias, sol.stance, strict=True):
+            start = nv * nv + nv + SIDES.index(side) * size
+            out[start : start + 6 * nv], out[start + 6 * nv : start + size] = J.reshape(-1), bias
+        return out
+
+    def _unpacked(self, context, stance: tuple) -> tuple:
+        """(M, h, Jc, bias) of the last solve, from the ``_dynamics`` state."""
+        nv, size = self._nv, self._jac_size
+        d = context.get_discrete_state(self._dynamics).get_value()
+        M, h = d[: nv * nv].reshape(nv, nv), d[nv * nv : nv * nv + nv]
+        starts = [nv * nv + nv + SIDES.index(s) * size for s in stance]
+        Jc = tuple(d[a : a + 6 * nv].reshape(6, nv) for a in starts)
+        bias = tuple(d[a + 6 * nv : a + size] for a in starts)
+        return M, h, Jc, bias
 
     def _recorded(self, context) -> QpSolution:
         """The last solve, from the Context: its torques and figures, and (``held``)
@@ -714,7 +746,9 @@ class WholeBodyQpController(LeafSystem):
     def _calc_diagnostics(self, context, output) -> None:
         """The last solve's torques judged at this context's estimated state."""
         sol = self._recorded(context)
-        if sol.stance:
+        if sol.stance and not sol.held:  # at the estimate solved from: the solve's own
+            sol.M, sol.h, sol.Jc, sol.bias = self._unpacked(context, sol.stance)
+        elif sol.stance:
             x = self._state_port.Eval(context)
             self._plant.SetPositionsAndVelocities(self._context, x)
             sol.M, sol.h, sol.Jc, sol.bias = self._contact_dynamics(x[self._nq :], sol.stance)
