@@ -306,11 +306,10 @@ class WholeBodyQpController(LeafSystem):
 
     Discrete state: the torques (30) [N m], the solve record (the last solve's figures,
     task errors and the estimated state it solved from) and the solve's M, h and stance
-    sole Jacobians and biases (the diagnostics' own while the estimate is unchanged).
-    Events: a periodic discrete update (the solve, ``solve_period``,
-    ``robot.cycle.CONTROL`` phase), the same at initialization, and as a forced discrete
-    update (``ExecuteForcedEvents`` solves at a context's inputs, as a unit test or
-    notebook may want).
+    sole Jacobians and biases (the diagnostics' own while the estimate is unchanged). Events: a periodic
+    discrete update (the solve, ``solve_period``, ``robot.cycle.CONTROL`` phase), the same
+    at initialization, and as a forced discrete update (``CalcForcedDiscreteVariableUpdate``
+    solves at a context's inputs, as a unit test or notebook may want).
 
     ``tick_times_us``: wall time of each solve [us]. Only these timing records live in
     this object; everything a solve leaves for the next is in the Context.

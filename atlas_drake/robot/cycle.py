@@ -18,9 +18,6 @@ so that
      instant's unrestricted updates before its discrete ones);
    - ``CONTROL``: the controller solves; its torques act from the plant step at k T.
 
-Roles that share an instant share its period too: an event's times are
-offset + k period in floating point, equal for two roles only when both are.
-
 So the torques of the step at k T are solved from the estimate of the state at k T and
 the planner's decision of that same interval, and between two solves no role runs at
 all: the plant's actuation is the controller's state (a zero-order hold, as on the

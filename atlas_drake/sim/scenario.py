@@ -178,9 +178,10 @@ class Scenario:
             disturbance.validate(f"disturbances[{i}]")
         step = self.plant_config.time_step
         check(
-            self.gait.planner_period >= step - 1e-12,
-            f"gait.planner_period ({self.gait.planner_period:g} s) must be at least "
-            f"plant_config.time_step ({step:g} s)",
+            self.gait.planner_period >= 2.0 * step - 1e-12,
+            f"gait.planner_period ({self.gait.planner_period:g} s) must be at least two "
+            f"plant_config.time_step ({step:g} s): the smoother takes the approved "
+            "targets twice a planner tick, between plant steps",
         )
         check(
             abs(self.safety.update_period - self.gait.planner_period) <= 1e-12,

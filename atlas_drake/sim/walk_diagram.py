@@ -30,9 +30,8 @@ def walk_targets(agents: dict, rng: np.random.Generator) -> TargetFactory:
         sc = parts.scenario
         # The safety system checks each proposal at the instant the planner makes it (its
         # period is the planner's: Scenario.validate), so the verdict is in the status
-        # the planner reads next tick; the smoother takes the approved targets at the
-        # same instants (robot.cycle: an instant's roles share its period), those of
-        # the tick before.
+        # the planner reads next tick; the smoother takes the approved targets twice a
+        # tick, so it follows an approval from half a tick later.
         safety_config = sc.safety
         builder = DiagramBuilder()
         planner = builder.AddNamedSystem(
@@ -62,7 +61,7 @@ def walk_targets(agents: dict, rng: np.random.Generator) -> TargetFactory:
             TargetSmoother(
                 parts.model,
                 sc.gait.smoother_natural_frequency,
-                sc.gait.planner_period,
+                0.5 * sc.gait.planner_period,
                 parts.plant.num_positions(),
                 parts.plant.time_step(),
             ),
