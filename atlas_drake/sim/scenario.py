@@ -178,16 +178,15 @@ class Scenario:
             disturbance.validate(f"disturbances[{i}]")
         step = self.plant_config.time_step
         check(
-            self.gait.planner_period >= 2.0 * step - 1e-12,
-            f"gait.planner_period ({self.gait.planner_period:g} s) must be at least two "
-            f"plant_config.time_step ({step:g} s): the smoother takes the approved "
-            "targets twice a planner tick, between plant steps",
+            self.gait.planner_period >= step - 1e-12,
+            f"gait.planner_period ({self.gait.planner_period:g} s) must be at least "
+            f"plant_config.time_step ({step:g} s)",
         )
         check(
-            abs(self.safety.update_period - self.gait.planner_period) <= 1e-12,
-            f"safety.update_period ({self.safety.update_period:g} s) must equal "
-            f"gait.planner_period ({self.gait.planner_period:g} s): it checks each proposal "
-            "at the instant the planner makes it",
+            abs(2.0 * self.safety.update_period - self.gait.planner_period) <= 1e-12,
+            f"safety.update_period ({self.safety.update_period:g} s) must be half of "
+            f"gait.planner_period ({self.gait.planner_period:g} s): the planner reads the "
+            "verdict on its proposal at its next tick",
         )
         noisy, qp = self.sensors.mode != "perfect", self.controller.mode == "whole_body_qp"
         period, solve = self.sensors.period, self.controller.whole_body_qp.solve_period

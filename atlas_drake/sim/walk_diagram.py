@@ -28,10 +28,8 @@ def walk_targets(agents: dict, rng: np.random.Generator) -> TargetFactory:
 
     def build(parts: Parts) -> System:
         sc = parts.scenario
-        # The safety system checks each proposal at the instant the planner makes it (its
-        # period is the planner's: Scenario.validate), so the verdict is in the status
-        # the planner reads next tick; the smoother takes the approved targets twice a
-        # tick, so it follows an approval from half a tick later.
+        # The safety system runs at twice the planner's rate (Scenario.validate checks
+        # it), so its verdict on a proposal is in the status the planner reads next tick.
         safety_config = sc.safety
         builder = DiagramBuilder()
         planner = builder.AddNamedSystem(
@@ -61,7 +59,7 @@ def walk_targets(agents: dict, rng: np.random.Generator) -> TargetFactory:
             TargetSmoother(
                 parts.model,
                 sc.gait.smoother_natural_frequency,
-                0.5 * sc.gait.planner_period,
+                safety_config.update_period,
                 parts.plant.num_positions(),
                 parts.plant.time_step(),
             ),
