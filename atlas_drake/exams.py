@@ -182,9 +182,10 @@ def run_tracking(scenario: Scenario, mode: str, duration: float = 4.0) -> dict:
 
 
 def run_load_transfer(scenario: Scenario) -> dict:
-    """One scripted step (``stepping.ScriptedStep``); figures per foot, every tick logged."""
+    """One scripted step (``stepping.ScriptedStep``); figures per foot, every plant step
+    logged."""
     scenario = _copy(scenario)
-    scenario.publish_period = scenario.plant_config.time_step  # log every controller tick
+    scenario.publish_period = scenario.plant_config.time_step  # log every plant step
     cfg = scenario.load_transfer
 
     def targets(parts):
@@ -226,7 +227,7 @@ def run_load_transfer(scenario: Scenario) -> dict:
         )
         * scenario.publish_period,
         infeasible_ticks=int(np.sum(infeasible)),
-        # ... of them, ticks that solved (the others held a solve's torques)
+        # ... of them, those logged at the estimate the torques were solved from
         infeasible_solved_ticks=int(np.sum(infeasible & ~held)),
         reprojected_ticks=int(np.sum(diag[:, col["solver"]] == 2)),
         max_residual=float(diag[:, col["residual"]].max()),

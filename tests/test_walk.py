@@ -36,9 +36,9 @@ def test_two_steps_walked_safely(two_steps):
 
     assert s["distance_m"] == feet_midpoint_distance(result.trace.meta["sole_poses"])
     assert s["max_joint_tracking_error_deg"] < 2.0
-    # Feasible at every solve; a held tick (the torques of a solve up to 4 ms earlier,
-    # judged at its own state) may imply a CoP a fraction of a mm outside a just-landed
-    # sole (exams.run_load_transfer counts them).
+    # The diagnostics judge the applied torques at each logged instant's estimate (with
+    # the defaults the one they were solved from); a just-landed sole may take a CoP a
+    # fraction of a mm outside (exams.run_load_transfer counts such ticks).
     assert s["controller_feasible_fraction"] >= 0.99
     # The estimator (noisy sensors, the default) against the truth, from the trace.
     from atlas_drake.analysis.plots import estimate_errors
@@ -54,9 +54,9 @@ def test_two_steps_walked_safely(two_steps):
 def test_the_torques_are_always_solved_for_the_current_support_mode(two_steps):
     """At every logged instant of the walk the controller's torques come from a solve for
     the support mode the planner commands then: the stance feet the controller reports
-    are the mode's, through every change (double, single, double, ...). (With the
-    defaults the planner's 10 ms ticks fall on the 5 ms solve grid; a change off the grid
-    is solved at once: test_whole_body_qp's cycle-grid test.)"""
+    are the mode's, through every change (double, single, double, ...): each decision
+    reaches the solve of its own cycle (robot.cycle; Scenario.validate keeps the planner's
+    period a whole multiple of the solve period)."""
     from atlas_drake.robot.contact import STANCE_SIDES, SupportMode
 
     result, _ = two_steps
@@ -131,8 +131,9 @@ def _interrupted_walk(tmp_path, monkeypatch, target, attribute, calls: int):
 
 @pytest.mark.parametrize(
     "attribute, calls",
-    # Outputs the loggers read while they publish (an interrupt then lands between two
-    # loggers' samples), and the Simulator's monitor, at instants drawn once with seed 0.
+    # An output the loggers read while they publish (an interrupt then lands between two
+    # loggers' samples), the QP solve (a discrete update) and the smoother's output it
+    # reads, and the Simulator's monitor, at instants drawn once with seed 0.
     [("_calc_status", int(c)) for c in np.random.default_rng(0).integers(2, 400, 2)]
     # (a QP solve each 5 ms cycle, each reading the smoother's targets once: about 1600
     # of each in the 1-step walk)

@@ -204,7 +204,6 @@ def test_infeasible_torque_limits_fail_the_solve_hold_the_last_torques_and_count
     x = _at_rest(atlas)
     x[-1] = 1e-3
     dut.GetInputPort("estimated_state").FixValue(ctx, x)
-    ctx.SetTime(scenario.controller.whole_body_qp.solve_period)  # the next cycle
     _solve(dut, ctx)
     assert _diag(dut.GetOutputPort("diagnostics").Eval(ctx))["qp_solve_failures"] == 2
 
@@ -256,6 +255,10 @@ def test_between_solves_the_torques_are_held_and_judged_at_the_later_estimate(at
         held["qp_iterations"] == first["qp_iterations"] and held["com_error"] == first["com_error"]
     )
     np.testing.assert_array_equal(actuation.Eval(ctx), u)  # the state: no solve on a read
+    # The held torques' wrench at the new estimate (independent physics), not the solve's.
+    _, (F_l, F_r) = _forward_dynamics(atlas, x2, u, ("left", "right"))
+    np.testing.assert_allclose([held["left_f_z"], held["right_f_z"]], [F_l[5], F_r[5]], rtol=1e-9)
+    assert abs(held["left_f_z"] - first["left_f_z"]) > 1e-4  # [N]: 5e-4 measured
     assert len(dut.tick_times_us) == 1
     _solve(dut, ctx)  # solved again, for the new estimate
     assert _diag(diagnostics.Eval(ctx))["qp_held"] == 0.0
@@ -390,3 +393,21 @@ def test_solves_fall_a_quarter_plant_step_before_each_cycle_and_at_initializatio
         scenario = Scenario()
         scenario.controller.whole_body_qp.solve_period = 0.2 * dt
         _make(atlas, scenario)
+
+
+def test_the_first_solve_at_initialization_reads_the_initialized_smoother():
+    """In the walk, the controller's first solve (a discrete update at initialization)
+    follows the smoother's initialization (an unrestricted one): it tracks the measured
+    posture, not the smoother's unset state (zeros: a CoM error of about a metre)."""
+    from atlas_drake.control.whole_body_qp import TASK_NAMES
+    from atlas_drake.exams import _walk_station
+    from atlas_drake.sim.station import make_simulator
+
+    scenario = Scenario()
+    scenario.gait.steps = 1
+    station = _walk_station(scenario)
+    simulator = make_simulator(station)
+    context = station.controller.GetMyContextFromRoot(simulator.get_context())
+    last = station.controller.last_solve(context)
+    assert last["solve_time"] == 0.0 and last["status"] == 1.0
+    assert last["task"][TASK_NAMES.index("com_error")] < 0.005  # [m]

@@ -2,7 +2,7 @@
 
 The planner changes its targets a small increment at a time (and the safety system
 may hold them); the controller needs positions, velocities and accelerations that
-are continuous at its 1 kHz rate and whose accelerations stay small, because with
+are continuous and whose accelerations stay small, because with
 the feet on the ground every joint acceleration is a whole-body acceleration that
 the soles must be able to push for. Each joint follows the input through a
 critically damped second-order filter,
@@ -15,7 +15,7 @@ step of the input by d gives a peak acceleration of w^2 d; a ramp of speed V is
 followed with a lag of 2 V / w and no acceleration.
 
 (Not a Drake discrete filter or ``FirstOrderLowPassFilter``: the closed form is exact
-at any time between the updates, so the controller's 1 kHz reads are smooth.)
+at any time between the updates, so the controller's reads are smooth at any rate.)
 """
 
 import numpy as np

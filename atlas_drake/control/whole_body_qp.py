@@ -132,10 +132,10 @@ STAGES = (
 
 #: Entries appended after ``control.DIAGNOSTIC_NAMES`` (which keep their indices).
 QP_DIAGNOSTICS = (
-    "qp_status",  # DAQP exit flag of this tick: 1 optimal, < 0 failed (see DAQP's docs) [-]
-    "qp_iterations",  # active-set iterations of this tick's solve [-]
+    "qp_status",  # DAQP exit flag of the last solve: 1 optimal, < 0 failed (DAQP's docs) [-]
+    "qp_iterations",  # active-set iterations of the last solve [-]
     "qp_solve_failures",  # failed solves since the start (each held the last torques) [-]
-    "qp_solve_us",  # wall time of this tick's update + solve [us]
+    "qp_solve_us",  # wall time of the last solve's update + solve [us]
     "com_error",  # |p_WCm_d - p_WCm| [m]
     "com_error_x",  # (p_WCm_d - p_WCm) x [m]
     "com_error_y",  # (p_WCm_d - p_WCm) y [m]
@@ -304,12 +304,15 @@ class WholeBodyQpController(LeafSystem):
       held, clamp count), then ``QP_DIAGNOSTICS``: DAQP status, iterations, failure count,
       solve time and the task errors of the last solve, and ``qp_held``.
 
-    Discrete state: the torques (30) [N m], the solve record (the last solve's figures,
-    task errors and the estimated state it solved from) and the solve's M, h and stance
-    sole Jacobians and biases (the diagnostics' own while the estimate is unchanged). Events: a periodic
-    discrete update (the solve, ``solve_period``, ``robot.cycle.CONTROL`` phase), the same
-    at initialization, and as a forced discrete update (``CalcForcedDiscreteVariableUpdate``
-    solves at a context's inputs, as a unit test or notebook may want).
+    Discrete state, three groups written together by each solve: the solve record
+    (``last_solve``: 7 figures, the 11 TASK_NAMES values and the estimated state solved
+    from, nq + nv: 91), the torques (30) [N m], and the solve's M, h and per side J_V_WS_S
+    and J'_S v (nv^2 + nv + 2 (6 nv + 6) = 1776; zeros off stance), which the diagnostics
+    use while the estimate is unchanged. Events: a periodic discrete update (the solve,
+    ``solve_period``, ``robot.cycle.CONTROL`` phase), the same at initialization, and as
+    a forced discrete update (``ExecuteForcedEvents`` solves at a context's inputs, as a
+    unit test or notebook may want). In a context never initialized nothing is solved:
+    zero torques, ``qp_held`` 1, ``feasible`` 0.
 
     ``tick_times_us``: wall time of each solve [us]. Only these timing records live in
     this object; everything a solve leaves for the next is in the Context.
@@ -330,7 +333,7 @@ class WholeBodyQpController(LeafSystem):
         # Per solve, the perf_counter at each stage boundary (``stage_times_us``).
         self._stage_stamps: deque = deque(maxlen=TICK_HISTORY)
         self._blas_thread_setters = _openblas_local_thread_setters()
-        self._blas_single_threaded = set()  # threads whose BLAS is set single-threaded
+        self._blas_single_threaded = threading.local()  # .done: this thread's BLAS is set
         #: None, or a callable given each solve's QP data (benchmarks only).
         self.qp_recorder = None
         self._plant, self._model = plant, model
@@ -411,8 +414,14 @@ class WholeBodyQpController(LeafSystem):
 
         declare_controller_inputs(self, nq, nv, n)
         self.DeclareStateOutputPort("actuation", self._torques)
-        self.DeclareVectorOutputPort(
-            "diagnostics", BasicVector(len(DIAGNOSTIC_NAMES)), self._calc_diagnostics
+        self.DeclareVectorOutputPort(  # from the solve's state and the estimate alone
+            "diagnostics",
+            BasicVector(len(DIAGNOSTIC_NAMES)),
+            self._calc_diagnostics,
+            prerequisites_of_calc={
+                self.xd_ticket(),
+                self.input_port_ticket(self._state_port.get_index()),
+            },
         )
 
     @property
@@ -448,11 +457,10 @@ class WholeBodyQpController(LeafSystem):
         x = self._state_port.Eval(context)
         desired = self._desired_port.Eval(context)
         accel = self._accel_port.Eval(context) if self._accel_port.HasValue(context) else None
-        thread = threading.get_ident()
-        if thread not in self._blas_single_threaded:  # a thread-local setting: once
+        if not getattr(self._blas_single_threaded, "done", False):  # once per thread
             for set_threads in self._blas_thread_setters:
                 set_threads(1)  # this thread only (see _openblas_local_thread_setters)
-            self._blas_single_threaded.add(thread)
+            self._blas_single_threaded.done = True
         sol = QpSolution(self._n)
         self._solve(sol, int(record[_R["failures"]]), u_last, x, desired, accel, mode)
         values = np.empty(record.size)

@@ -92,6 +92,7 @@ class ScriptedStep(LeafSystem):
         self.DeclarePeriodicUnrestrictedUpdateEvent(  # the PLANNING phase (robot.cycle)
             period, event_offset(period, plant.time_step(), PLANNING), self._update
         )
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._update)  # the first tick
 
     # ------------------------------------------------------------ outputs
     def _calc_desired_state(self, context, output):

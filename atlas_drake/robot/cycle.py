@@ -18,10 +18,18 @@ so that
      instant's unrestricted updates before its discrete ones);
    - ``CONTROL``: the controller solves; its torques act from the plant step at k T.
 
-So the torques of the step at k T are solved from the estimate of the state at k T and
+So the torques of the step at k T are solved from the estimate of the state at k T (no
+latency from sensing to actuation; the plant's output ports are sampled at its steps,
+``use_sampled_output_ports``, so a reading between steps is the last step's) and from
 the planner's decision of that same interval, and between two solves no role runs at
-all: the plant's actuation is the controller's state (a zero-order hold, as on the
-robot). The first tick of each role is its initialization event, at t = 0.
+all: the plant's actuation is the controller's state, held (a zero-order hold). The
+first tick of each role is its initialization event, at t = 0.
+
+Roles that must act in order at one instant share its period and offset: event times
+are offset + k period in floating point, equal for two roles only then. The safety
+system (half the planner's period) meets the planner's instants only to round-off,
+which its two checks a tick make harmless: the planner reads a verdict on its proposal
+at its next tick either way. The pipeline needs a discrete plant (dt > 0).
 """
 
 #: Fractions of a plant step by which each role acts before its tick (module docstring).
@@ -30,9 +38,12 @@ SENSING, PLANNING, CONTROL = 0.75, 0.5, 0.25
 
 def event_offset(period: float, time_step: float, lead: float) -> float:
     """The offset [s] of a periodic event of ``period`` [s] that acts ``lead`` plant
-    steps (of ``time_step`` [s]; 0 for a continuous plant) before each tick k period,
-    k >= 1: ``period - lead * time_step``. Raises ValueError when the period is not
-    longer than that lead (the event would fall at or before t = 0)."""
+    steps (of ``time_step`` [s]) before each tick k period, k >= 1:
+    ``period - lead * time_step``. Raises ValueError for a continuous plant
+    (``time_step`` 0: no steps to act between) or a period not longer than the lead (the
+    event would fall at or before t = 0)."""
+    if time_step <= 0.0:
+        raise ValueError("the control cycle's pipeline needs a discrete plant (time_step > 0)")
     offset = period - lead * time_step
     if offset <= 0.0:
         raise ValueError(

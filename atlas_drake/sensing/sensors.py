@@ -210,12 +210,12 @@ class Instruments(LeafSystem):
         self.DeclarePeriodicUnrestrictedUpdateEvent(
             config.period, event_offset(config.period, time_step, SENSING), self._sample
         )
-        self.DeclareInitializationUnrestrictedUpdateEvent(self._sample_at_start)
-        self.DeclareForcedUnrestrictedUpdateEvent(self._sample_at_start)
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._sample_readings)
+        self.DeclareForcedUnrestrictedUpdateEvent(self._sample_readings)
 
     def _sample(self, context, state):
         """A sensing instant: the readings, then one random-walk step of the drift."""
-        self._sample_at_start(context, state)
+        self._sample_readings(context, state)
         noise = self._noise_port.Eval(context)[_SLICES["drift"]]
         drift = context.get_discrete_state(self._drift).get_value()
         state.get_mutable_discrete_state(self._drift).SetFromVector(
@@ -223,7 +223,7 @@ class Instruments(LeafSystem):
         )
         return EventStatus.Succeeded()
 
-    def _sample_at_start(self, context, state):
+    def _sample_readings(self, context, state):
         """The readings at the context's inputs (the drift unchanged)."""
         readings = {**self._body_readings(context), **self._foot_readings(context)}
         for name, index in self._readings.items():

@@ -178,9 +178,10 @@ class Scenario:
             disturbance.validate(f"disturbances[{i}]")
         step = self.plant_config.time_step
         check(
-            self.gait.planner_period >= step - 1e-12,
-            f"gait.planner_period ({self.gait.planner_period:g} s) must be at least "
-            f"plant_config.time_step ({step:g} s)",
+            _is_multiple(self.safety.update_period, step),
+            f"safety.update_period ({self.safety.update_period:g} s) must be a whole multiple "
+            f"of plant_config.time_step ({step:g} s): its checks, like every role's, fall "
+            "between plant steps (robot.cycle)",
         )
         check(
             abs(2.0 * self.safety.update_period - self.gait.planner_period) <= 1e-12,
@@ -204,6 +205,12 @@ class Scenario:
             not (noisy and qp) or _is_multiple(solve, period),
             f"controller.whole_body_qp.solve_period ({solve:g} s) must be a whole multiple "
             f"of sensors.period ({period:g} s): each solve reads a fresh estimate",
+        )
+        check(
+            not qp or _is_multiple(self.gait.planner_period, solve),
+            f"gait.planner_period ({self.gait.planner_period:g} s) must be a whole multiple "
+            f"of controller.whole_body_qp.solve_period ({solve:g} s): each decision reaches "
+            "the solve of its own cycle",
         )
         margin, band = self.controller.whole_body_qp.cop_margin, self.safety.penalty_band_width
         check(
