@@ -20,9 +20,9 @@ def test_stand_10_s():
     assert not r["fell"] and r["sim_time_s"] == pytest.approx(10.0)
     assert r["pelvis_height_drift_m"] < 5e-3
     # The default: the whole-body QP (joints by a weak posture task: the CoM task leads)
-    # reading noisy sensors. Measured: legs 0.13 deg, back 0.04, neck 0.02; the arms 1.43,
+    # reading noisy sensors. Measured: legs 0.08 deg, back 0.05, neck 0.02; the arms 1.27,
     # all of it the lightest link's, the left wrist (l_arm_lwy), which wanders slowly on
-    # the weak posture task (0.68 deg with a 3 ms cycle).
+    # the weak posture task (1.43 deg before the cycle's pipeline, 0.68 with a 3 ms cycle).
     by_group = r["max_joint_error_deg_by_group"]
     assert set(by_group) == {"legs", "back", "arms", "neck"}
     assert by_group["legs"] < 0.5 and by_group["back"] < 0.5 and by_group["neck"] < 0.5
@@ -50,15 +50,16 @@ def test_load_transfer_one_scripted_step():
     assert not r["fell"]
     assert r["final_phase"] == "STAND"
     assert r["touchdown_time_s"] == r["touchdown_time_s"]  # touch-down confirmed (not NaN)
-    # The implied contact wrenches are feasible at every solve. A held tick (the torques
-    # of a solve up to 4 ms earlier, at its own state) may put a just-landed sole's CoP
-    # up to a mm outside the sole (measured: none of 13001 ticks with the 5 ms cycle and
-    # the 10 N floor; 14, -0.8 mm at worst, at 3 ms without it).
+    # The implied contact wrenches are feasible at the estimates the torques were solved
+    # from; judged at a later estimate (qp_held: perfect sensors, or logs between
+    # sensing instants) a just-landed sole's CoP may lie up to a mm outside the sole
+    # (measured with the noisy default, every plant step logged: none of 13001 ticks).
     assert r["infeasible_solved_ticks"] == 0
     assert r["infeasible_ticks"] < 0.01 * r["ticks"]
-    # The swing knee lags its path most: 2.36 deg measured with the cold DAQP solves
-    # (1.43 with the warm-started workspace, which two simulators of one diagram shared).
-    assert r["max_joint_error_deg"] < 2.5
+    # Measured: the left wrist 1.26 deg at most, the legs 0.60 (the swing knee lagged
+    # 2.36 deg at cbb4135, before the cycle's pipeline), the back 0.26.
+    assert r["max_joint_error_deg"] < 2.0
+    assert r["max_joint_error_deg_by_group"]["legs"] < 1.0
     assert r["max_joint_error_deg_by_group"]["back"] < 1.0
     assert r["step_length_m"] == pytest.approx(Scenario().load_transfer.step_forward, abs=0.01)
     for side, foot in r["feet"].items():
