@@ -400,8 +400,9 @@ class WholeBodyQpController(LeafSystem):
         # The solve's M (nv x nv), h (nv), and per side J_V_WS_S (6 x nv) and J'_S v (6)
         # (zeros off stance): the diagnostics read them while the estimate is the one
         # solved from, instead of computing them again.
-        self._jac_size = 6 * nv + 6
-        self._dynamics = self.DeclareDiscreteState(nv * nv + nv + len(SIDES) * self._jac_size)
+        self._jac_size = size = 6 * nv + 6
+        self._jac_start = {s: nv * nv + nv + i * size for i, s in enumerate(SIDES)}
+        self._dynamics = self.DeclareDiscreteState(nv * nv + nv + len(SIDES) * size)
         offset = event_offset(cfg.solve_period, plant.time_step(), CONTROL)
         self.DeclarePeriodicDiscreteUpdateEvent(cfg.solve_period, offset, self._solve_update)
         self.DeclareInitializationDiscreteUpdateEvent(self._solve_update)
@@ -482,7 +483,7 @@ class WholeBodyQpController(LeafSystem):
         out = np.zeros(nv * nv + nv + len(SIDES) * size)
         out[: nv * nv], out[nv * nv : nv * nv + nv] = sol.M.reshape(-1), sol.h
         for J, bias, side in zip(sol.Jc, sol.bias, sol.stance, strict=True):
-            start = nv * nv + nv + SIDES.index(side) * size
+            start = self._jac_start[side]
             out[start : start + 6 * nv], out[start + 6 * nv : start + size] = J.reshape(-1), bias
         return out
 
@@ -491,14 +492,14 @@ class WholeBodyQpController(LeafSystem):
         nv, size = self._nv, self._jac_size
         d = context.get_discrete_state(self._dynamics).get_value()
         M, h = d[: nv * nv].reshape(nv, nv), d[nv * nv : nv * nv + nv]
-        starts = [nv * nv + nv + SIDES.index(s) * size for s in stance]
+        starts = [self._jac_start[s] for s in stance]
         Jc = tuple(d[a : a + 6 * nv].reshape(6, nv) for a in starts)
         bias = tuple(d[a + 6 * nv : a + size] for a in starts)
         return M, h, Jc, bias
 
-    def _recorded(self, context) -> QpSolution:
+    def _recorded(self, context, x: np.ndarray) -> QpSolution:
         """The last solve, from the Context: its torques and figures, and (``held``)
-        whether this context's estimate is a later one than it solved from."""
+        whether the estimate ``x`` read now is a later one than it solved from."""
         record = context.get_discrete_state(self._record).get_value()
         sol = QpSolution(self._n)
         sol.u = context.get_discrete_state(self._torques).get_value().copy()
@@ -510,7 +511,6 @@ class WholeBodyQpController(LeafSystem):
         sol.failures, sol.solver = int(record[_R["failures"]]), record[_R["solver"]]
         sol.solve_us = record[_R["solve_us"]]
         sol.stance = _STANCE[sol.mode] if solved else ()
-        x = self._state_port.Eval(context)
         sol.held = not (solved and np.array_equal(x, record[self._x_slice]))
         return sol
 
@@ -753,11 +753,11 @@ class WholeBodyQpController(LeafSystem):
     # ---------------------------------------------------------------- outputs
     def _calc_diagnostics(self, context, output) -> None:
         """The last solve's torques judged at this context's estimated state."""
-        sol = self._recorded(context)
+        x = self._state_port.Eval(context)
+        sol = self._recorded(context, x)
         if sol.stance and not sol.held:  # at the estimate solved from: the solve's own
             sol.M, sol.h, sol.Jc, sol.bias = self._unpacked(context, sol.stance)
         elif sol.stance:
-            x = self._state_port.Eval(context)
             self._plant.SetPositionsAndVelocities(self._context, x)
             sol.M, sol.h, sol.Jc, sol.bias = self._contact_dynamics(x[self._nq :], sol.stance)
         output.SetFromVector(self.diagnostics_vector(sol))
