@@ -4,8 +4,10 @@ One run measures both: the closed-loop 2-step walk (seed 0, default scenario: th
 whole-body QP on noisy sensors) simulating 14 s, and the plant alone simulating the same
 time with the same step, the two advancing in turns of 0.5 s of simulated time (so a
 machine drifting through the run moves both sides alike); also the same walk on the
-exact state (``:perfect``) and with the computed-torque baseline, for comparison.
-Reports wall and CPU (process) ratios and the controller's tick median.
+exact state (``:perfect``), with the computed-torque baseline, and with another
+control cycle (``whole_body_qp@5``: sensing and solving each 5 ms instead of the
+default 10), for comparison. Reports wall and CPU (process) ratios and the controller's
+tick median.
 
 Usage: ``python benchmarks/bench_walk.py [--json] [--modes whole_body_qp ...]``.
 """

@@ -20,13 +20,14 @@ def test_stand_10_s():
     assert not r["fell"] and r["sim_time_s"] == pytest.approx(10.0)
     assert r["pelvis_height_drift_m"] < 5e-3
     # The default: the whole-body QP (joints by a weak posture task: the CoM task leads)
-    # reading noisy sensors. Measured: legs 0.08 deg, back 0.05, neck 0.02; the arms 1.27,
+    # reading noisy sensors. Measured: legs 0.10 deg, back 0.07, neck 0.02; the arms 2.04,
     # all of it the lightest link's, the left wrist (l_arm_lwy), which wanders slowly on
-    # the weak posture task (1.43 deg before the cycle's pipeline, 0.68 with a 3 ms cycle).
+    # the weak posture task, the further the longer the torques are held (the 10 ms
+    # cycle; 1.27 deg with a 5 ms cycle, 0.68 with a 3 ms one).
     by_group = r["max_joint_error_deg_by_group"]
     assert set(by_group) == {"legs", "back", "arms", "neck"}
     assert by_group["legs"] < 0.5 and by_group["back"] < 0.5 and by_group["neck"] < 0.5
-    assert by_group["arms"] < 2.0
+    assert by_group["arms"] < 2.5
     assert r["max_joint_error_deg"] == max(by_group.values())
     assert r["foot_slip_m"] < 1e-3
     assert r["feasible_fraction"] == 1.0
@@ -56,9 +57,10 @@ def test_load_transfer_one_scripted_step():
     # (measured with the noisy default, every plant step logged: none of 13001 ticks).
     assert r["infeasible_solved_ticks"] == 0
     assert r["infeasible_ticks"] < 0.01 * r["ticks"]
-    # Measured: the left wrist 1.26 deg at most, the legs 0.60 (the swing knee lagged
-    # 2.36 deg at cbb4135, before the cycle's pipeline), the back 0.26.
-    assert r["max_joint_error_deg"] < 2.0
+    # Measured: the left wrist 2.05 deg at most (1.26 with a 5 ms cycle: as standing),
+    # the legs 0.69 (the swing knee lagged 2.36 deg at cbb4135, before the cycle's
+    # pipeline), the back 0.30.
+    assert r["max_joint_error_deg"] < 2.5
     assert r["max_joint_error_deg_by_group"]["legs"] < 1.0
     assert r["max_joint_error_deg_by_group"]["back"] < 1.0
     assert r["step_length_m"] == pytest.approx(Scenario().load_transfer.step_forward, abs=0.01)
@@ -151,12 +153,14 @@ def test_push_exam_reports_a_moment_the_walk_never_reaches(tmp_path, monkeypatch
 
 
 def test_push_moments_of_a_walk_that_never_lifts_a_foot():
-    """pd_gravity's undisturbed walk (the real one) has a shift but no swing: the single
-    moment is the reason, a sentence, not a time."""
+    """pd_gravity's undisturbed walk (the real one), sensing every 5 ms, has a shift but
+    no swing: the single moment is the reason, a sentence, not a time. (With the default
+    10 ms sensing it falls in its first shift, at 4.7 s: no shift moment either.)"""
     from atlas_drake.sim.scenario import dump_scenario
 
     scenario = Scenario()
     scenario.controller.mode = "pd_gravity"
+    scenario.sensors.period = 0.005
     moments = exams._walk_moments(dump_scenario(scenario))
     assert isinstance(moments["shift"], float)
     assert moments["single"].startswith("the undisturbed walk has no complete SWING phase")

@@ -123,13 +123,13 @@ def test_each_numeric_field_rejects_bad_values(path):
         ),
         ("random_seed: -5", "random_seed must be in [0, 4294967295], got -5"),
         ("gait: {planner_period: 1e-9}", "gait.planner_period must be in [0.001, 1] s"),
-        ("safety: {update_period: 0.01}", "must be half of gait.planner_period"),
+        ("safety: {update_period: 0.005}", "must equal gait.planner_period"),
         (
-            "{gait: {planner_period: 0.003}, safety: {update_period: 0.0015}}",
+            "{gait: {planner_period: 0.0015}, safety: {update_period: 0.0015}}",
             "safety.update_period (0.0015 s) must be a whole multiple of plant_config.time_step",
         ),
         (
-            "{gait: {planner_period: 0.014}, safety: {update_period: 0.007}}",
+            "{gait: {planner_period: 0.014}, safety: {update_period: 0.014}}",
             "gait.planner_period (0.014 s) must be a whole multiple of "
             "controller.whole_body_qp.solve_period",
         ),

@@ -224,7 +224,7 @@ def test_each_cycle_senses_then_solves_between_two_plant_steps():
     with pytest.raises(Exception, match="sensors.period .* whole multiple"):
         load_scenario(data="sensors: {period: 0.0025}").validate()
     with pytest.raises(Exception, match="solve_period .* whole multiple of sensors.period"):
-        load_scenario(data="sensors: {period: 0.002}").validate()
+        load_scenario(data="sensors: {period: 0.003}").validate()
 
 
 def _contact_wrenches_S(station, context) -> dict:

@@ -55,9 +55,9 @@ def test_step_response_matches_the_ode_and_is_smooth(dut, atlas):
         values.append((q[0] - q0[0], q[30], a[0]))
     e, v, a = np.array(values).T
     # Critically damped step response from rest, the input sampled at the first update
-    # (t0 = period - dt / 2, the PLANNING phase of robot.cycle):
+    # (t0 = period - dt / 4, the CONTROL phase of robot.cycle):
     # x(t) = step (1 - (1 + w tau) exp(-w tau)), tau = t - t0.
-    t0 = 0.005 - 0.5 * atlas.plant.time_step()
+    t0 = 0.005 - 0.25 * atlas.plant.time_step()
     tau = np.maximum(times - t0, 0.0)
     expected = step * (1 - (1 + w * tau) * np.exp(-w * tau))
     np.testing.assert_allclose(e, expected, atol=1e-9)

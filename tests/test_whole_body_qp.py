@@ -364,8 +364,8 @@ def test_stance_wrench_feasibility():
 def test_solves_fall_a_quarter_plant_step_before_each_cycle_and_at_initialization(atlas):
     from pydrake.systems.analysis import Simulator
 
-    dut, ctx = _make(atlas)  # the default: a 5 ms cycle, a 1 ms plant step
-    period, dt = 0.005, atlas.plant.time_step()
+    dut, ctx = _make(atlas)  # the default: a 10 ms cycle, a 1 ms plant step
+    period, dt = 0.01, atlas.plant.time_step()
     assert Scenario().controller.whole_body_qp.solve_period == pytest.approx(period)
     event = dut.GetUniquePeriodicDiscreteUpdateAttribute()
     assert event.period_sec() == pytest.approx(period)
@@ -388,7 +388,7 @@ def test_solves_fall_a_quarter_plant_step_before_each_cycle_and_at_initializatio
     simulator.AdvanceTo(2.2 * period)
     assert dut.last_solve(ctx)["solve_time"] == pytest.approx(2 * period - 0.25 * dt)
     assert dut.last_solve(ctx)["mode"] == float(SupportMode.LEFT)
-    assert len(dut.tick_times_us) == 3  # at 0, 4.75 ms and 9.75 ms only
+    assert len(dut.tick_times_us) == 3  # at 0, 9.75 ms and 19.75 ms only
     with pytest.raises(ValueError, match="too short"):
         scenario = Scenario()
         scenario.controller.whole_body_qp.solve_period = 0.2 * dt
@@ -411,3 +411,55 @@ def test_the_first_solve_at_initialization_reads_the_initialized_smoother():
     last = station.controller.last_solve(context)
     assert last["solve_time"] == 0.0 and last["status"] == 1.0
     assert last["task"][TASK_NAMES.index("com_error")] < 0.005  # [m]
+
+
+def _smoothed_first_cycle(atlas, step: float) -> np.ndarray:
+    """The controller's torques after the first cycle's solve, fed by a TargetSmoother
+    whose approved targets are the measured posture plus ``step`` [rad] on every joint
+    (at rest, double support, the default 10 ms cycle)."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+
+    from atlas_drake.control.smoother import TargetSmoother
+
+    period, dt = Scenario().controller.whole_body_qp.solve_period, atlas.plant.time_step()
+    builder = DiagramBuilder()
+    qp = builder.AddSystem(
+        WholeBodyQpController(atlas.plant, atlas.model, Scenario().controller, atlas.q_nominal)
+    )
+    smoother = builder.AddSystem(
+        TargetSmoother(atlas.model, 10.0, period, atlas.plant.num_positions(), dt)
+    )
+    builder.Connect(smoother.GetOutputPort("desired_state"), qp.GetInputPort("desired_state"))
+    builder.Connect(
+        smoother.GetOutputPort("desired_acceleration"), qp.GetInputPort("desired_acceleration")
+    )
+    for port in ("estimated_state", "support_mode"):
+        builder.ExportInput(qp.GetInputPort(port), port)
+    builder.ConnectInput("estimated_state", smoother.GetInputPort("estimated_state"))
+    builder.ExportInput(smoother.GetInputPort("approved_joint_targets"), "approved")
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    ctx = simulator.get_mutable_context()
+    diagram.GetInputPort("estimated_state").FixValue(ctx, _at_rest(atlas))
+    diagram.GetInputPort("support_mode").FixValue(ctx, [float(SupportMode.DOUBLE)])
+    targets = _hold(atlas)
+    targets[:30] += step
+    diagram.GetInputPort("approved").FixValue(ctx, targets)
+    simulator.Initialize()  # the smoother starts at the measured posture: no step yet
+    simulator.AdvanceTo(period)  # past the first cycle's CONTROL instant, period - dt / 4
+    qp_ctx = qp.GetMyContextFromRoot(ctx)
+    assert qp.last_solve(qp_ctx)["solve_time"] == pytest.approx(period - 0.25 * dt)
+    smoother_time = smoother.GetMyContextFromRoot(ctx).get_discrete_state(0).get_value()[-1]
+    assert smoother_time == qp.last_solve(qp_ctx)["solve_time"]  # one instant, exactly
+    return qp.GetOutputPort("actuation").Eval(qp_ctx).copy()
+
+
+def test_a_cycle_solves_for_the_targets_the_smoother_took_at_the_same_instant(atlas):
+    """At the CONTROL instant the smoother takes the approval (an unrestricted update)
+    before the solve (a discrete one): a new approval moves that cycle's torques. Were
+    the solve first, it would see the filter at rest at the measured posture and the
+    two torques below would be equal."""
+    held = _smoothed_first_cycle(atlas, 0.0)
+    moved = _smoothed_first_cycle(atlas, 0.02)
+    assert np.abs(moved - held).max() > 1.0  # [N m]: w^2 d = 2 rad/s^2 on every joint

@@ -76,7 +76,7 @@ class WholeBodyQpConfig:
     # How far inside each sole's edges the QP keeps its CoP (the pyramids' corners are
     # inset by it): a CoP on the very edge leaves the foot no margin before it rolls [m].
     cop_margin: float = 0.01
-    solve_period: float = 0.005  # one QP per cycle (200 Hz), the torques held between [s]
+    solve_period: float = 0.01  # one QP per cycle (100 Hz), the torques held between [s]
     solver_iteration_limit: int = 1000  # DAQP active-set iterations before a solve fails [-]
     solver_primal_tolerance: float = 1e-6  # DAQP primal feasibility tolerance [N, m/s^2]
 

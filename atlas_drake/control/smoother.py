@@ -22,7 +22,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem, ValueProducer
 
-from atlas_drake.robot.cycle import PLANNING, event_offset
+from atlas_drake.robot.cycle import CONTROL, event_offset
 from atlas_drake.robot.model import AtlasModel
 
 
@@ -42,6 +42,11 @@ class TargetSmoother(LeafSystem):
 
     Discrete state (size 91): filter q (30), q' (30), held input u (30), time of the
     last update [s].
+
+    Events: every ``period`` [s], in the ``robot.cycle.CONTROL`` phase, an unrestricted
+    update takes the input (so the controller's solve at that instant, a discrete update,
+    follows the approval of the same cycle); at initialization the filter starts at the
+    measured joint positions, at rest.
     """
 
     def __init__(
@@ -60,11 +65,13 @@ class TargetSmoother(LeafSystem):
             "estimated_state", nq + len(model.v_index) + 6
         )
         self._state = self.DeclareDiscreteState(3 * n + 1)
-        # Updates in the PLANNING phase (robot.cycle) of a plant of ``time_step`` [s]; the
-        # initialization is an unrestricted update, so the controller's first solve (a
-        # discrete update at initialization) reads the filter at the measured posture.
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            period, event_offset(period, time_step, PLANNING), self._update
+        # Takes the approved targets in the CONTROL phase (robot.cycle) of a plant of
+        # ``time_step`` [s], those the safety system approved in the same cycle's PLANNING
+        # phase. The updates are unrestricted, applied before the instant's discrete ones:
+        # the controller's solve at the same instant (and its first, at initialization)
+        # reads the filter just updated.
+        self.DeclarePeriodicUnrestrictedUpdateEvent(
+            period, event_offset(period, time_step, CONTROL), self._update
         )
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         # (q, q', q'') at the context time, computed once for both outputs.
@@ -101,7 +108,7 @@ class TargetSmoother(LeafSystem):
         x[:n], x[n : 2 * n] = q, v
         x[2 * n : 3 * n] = self._input.Eval(context)[:n]
         x[-1] = t
-        state.set_value(x)
+        state.get_mutable_discrete_state(self._state).SetFromVector(x)
         return EventStatus.Succeeded()
 
     def _evaluate(self, context, t: float):

@@ -66,7 +66,7 @@ set, and a solve asked again is the same solve (``benchmarks/bench_qp.py`` compa
 with a warm-started ``daqp.Model``, OSQP, quadprog and Drake's OsqpSolver on the same
 QPs, reduced and full: cold measured faster than the warm model's Python update). A
 failed solve holds the previous torques and is counted.
-``WholeBodyQpConfig.solve_period`` (default 5 ms, a multiple of the plant step): the
+``WholeBodyQpConfig.solve_period`` (default 10 ms, a multiple of the plant step): the
 controller solves once per cycle, in its ``robot.cycle.CONTROL`` phase (a quarter plant
 step before each multiple of the period, after the sensing cycle's estimate and the
 planner's decision for it), and at initialization. The torques are its discrete state,

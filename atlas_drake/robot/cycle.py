@@ -11,25 +11,26 @@ so that
    before the plant step at k T:
 
    - ``SENSING``: the instruments are read (from the state the plant's last step
-     gave) and the estimate is updated;
-   - ``PLANNING``: the planner decides from that estimate (an unrestricted update);
-     then, at the same instant, the safety system checks its proposal and the smoother
-     takes the targets approved before (discrete updates: Drake's Simulator applies an
-     instant's unrestricted updates before its discrete ones);
-   - ``CONTROL``: the controller solves; its torques act from the plant step at k T.
+     gave; an unrestricted update) and the estimate is updated (a discrete one: Drake's
+     Simulator applies an instant's unrestricted updates before its discrete ones);
+   - ``PLANNING``: the planner decides from that estimate (unrestricted), and the
+     safety system checks its proposal (discrete);
+   - ``CONTROL``: the smoother takes the targets just approved (unrestricted), and the
+     controller solves (discrete); its torques act from the plant step at k T.
 
 So the torques of the step at k T are solved from the estimate of the state at k T (no
 latency from sensing to actuation; the plant's output ports are sampled at its steps,
 ``use_sampled_output_ports``, so a reading between steps is the last step's) and from
 the planner's decision of that same interval, and between two solves no role runs at
 all: the plant's actuation is the controller's state, held (a zero-order hold). The
-first tick of each role is its initialization event, at t = 0.
+first tick of each role is its initialization event, at t = 0. By default every role
+has the one period, 10 ms (100 Hz): the planner's, the safety system's (equal by
+``Scenario.validate``), the sensing cycle's and the solve's.
 
 Roles that must act in order at one instant share its period and offset: event times
-are offset + k period in floating point, equal for two roles only then. The safety
-system (half the planner's period) meets the planner's instants only to round-off,
-which its two checks a tick make harmless: the planner reads a verdict on its proposal
-at its next tick either way. The pipeline needs a discrete plant (dt > 0).
+are offset + k period in floating point, equal for two roles only then (with the
+smoother at 5 ms and the safety system at 10 ms, their "same" instant was an ulp apart
+about a third of the time). The pipeline needs a discrete plant (dt > 0).
 """
 
 #: Fractions of a plant step by which each role acts before its tick (module docstring).

@@ -17,9 +17,10 @@ class SafetyConfig:
     goal_tolerance: float = 0.01  # radius of the goal region around the goal point [m]
     fall_pelvis_height: float = 0.6  # fallen when the pelvis origin is below this height [m]
     fall_com_outside_distance: float = 0.05  # fallen when the CoM is this far outside [m]
-    # Period of the veto and fall checks [s]. In a walk it must be half the planner's
-    # period, so the verdict on a proposal is in the status the planner reads next tick.
-    update_period: float = 0.005
+    # Period of the veto and fall checks [s]. In a walk it must equal the planner's: each
+    # check follows the planner's decision at the same instant (robot.cycle.PLANNING),
+    # so the verdict on a proposal is in the status the planner reads next tick.
+    update_period: float = 0.01
     check_body_contact: bool = True  # fallen when a non-sole robot geometry touches ground
 
     RANGES: ClassVar[dict] = {

@@ -21,9 +21,11 @@ class SensorsConfig:
 
     mode: str = "noisy"  # "noisy": sensors and estimator; "perfect": the plant's exact state
     # The robot computer's sensing cycle: the instruments are read and the estimator
-    # updated once per period (200 Hz), before the planner and the controller's solve of
-    # the same cycle (robot.cycle). A multiple of plant_config.time_step.
-    period: float = 0.005  # [s]
+    # updated once per period (100 Hz), before the planner and the controller's solve of
+    # the same cycle (robot.cycle). A multiple of plant_config.time_step. The baselines
+    # (computed_torque, pd_gravity) act at every plant step on the estimate of the last
+    # reading: they hold up better with 0.005 (README, `--controller`).
+    period: float = 0.01  # [s]
     noise_scale: float = 1.0  # multiplies every noise level below [-]
     # Joint encoders: a 16-bit absolute encoder per joint (humanoid joint encoders are
     # 14-20 bit absolute; 16 bit is 9.6e-5 rad a count), white noise of half a count.
@@ -34,8 +36,8 @@ class SensorsConfig:
     velocity_noise: float = 0.01
     # Pelvis IMU: the KVH 1750 class (Atlas's IMU): angle random walk 0.012 deg/sqrt(h),
     # i.e. 3.5e-6 rad/s/sqrt(Hz): at 1 kHz a standard deviation of 1.1e-4 rad/s a sample.
-    # The IMU's figures are per 1 kHz sample, kept for the 5 ms cycle's one reading: a
-    # reading averaged over the cycle would be sqrt(5) quieter (these err on the noisy side).
+    # The IMU's figures are per 1 kHz sample, kept for the 10 ms cycle's one reading: a
+    # reading averaged over the cycle would be sqrt(10) quieter (these err on the noisy side).
     gyro_noise: float = 1.1e-4  # [rad/s]
     # Accelerometer velocity random walk 0.12 mg/sqrt(Hz): 0.026 m/s^2 a sample at 1 kHz.
     accelerometer_noise: float = 0.026  # [m/s^2]

@@ -184,10 +184,10 @@ class Scenario:
             "between plant steps (robot.cycle)",
         )
         check(
-            abs(2.0 * self.safety.update_period - self.gait.planner_period) <= 1e-12,
-            f"safety.update_period ({self.safety.update_period:g} s) must be half of "
-            f"gait.planner_period ({self.gait.planner_period:g} s): the planner reads the "
-            "verdict on its proposal at its next tick",
+            abs(self.safety.update_period - self.gait.planner_period) <= 1e-12,
+            f"safety.update_period ({self.safety.update_period:g} s) must equal "
+            f"gait.planner_period ({self.gait.planner_period:g} s): it checks each proposal "
+            "at the instant the planner makes it",
         )
         noisy, qp = self.sensors.mode != "perfect", self.controller.mode == "whole_body_qp"
         period, solve = self.sensors.period, self.controller.whole_body_qp.solve_period

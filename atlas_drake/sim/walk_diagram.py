@@ -28,9 +28,17 @@ def walk_targets(agents: dict, rng: np.random.Generator) -> TargetFactory:
 
     def build(parts: Parts) -> System:
         sc = parts.scenario
-        # The safety system runs at twice the planner's rate (Scenario.validate checks
-        # it), so its verdict on a proposal is in the status the planner reads next tick.
+        # The safety system checks each proposal at the instant the planner makes it (its
+        # period is the planner's: Scenario.validate), so the verdict is in the status
+        # the planner reads next tick. The smoother takes the approval in the same
+        # cycle's CONTROL phase (robot.cycle): at the whole-body QP's instants (period
+        # and offset alike, so they are the same instants in floating point), or once a
+        # planner tick for the baselines, whose torques follow it at every plant step.
         safety_config = sc.safety
+        if sc.controller.mode == "whole_body_qp":
+            smoother_period = sc.controller.whole_body_qp.solve_period
+        else:
+            smoother_period = sc.gait.planner_period
         builder = DiagramBuilder()
         planner = builder.AddNamedSystem(
             "planner",
@@ -59,7 +67,7 @@ def walk_targets(agents: dict, rng: np.random.Generator) -> TargetFactory:
             TargetSmoother(
                 parts.model,
                 sc.gait.smoother_natural_frequency,
-                safety_config.update_period,
+                smoother_period,
                 parts.plant.num_positions(),
                 parts.plant.time_step(),
             ),
