@@ -536,7 +536,7 @@ def main(argv=None) -> int:
 
 def _unless_not_reached(moment: str, exam, *args) -> dict:
     """``exam(*args)``, or for a moment the undisturbed walk never reaches (a controller
-    that cannot walk: pd_gravity stops in its first shift) ``reached: false`` and why."""
+    that cannot walk: pd_gravity falls in its first shift) ``reached: false`` and why."""
     try:
         return exam(*args)
     except MomentNotReached as e:

@@ -160,6 +160,9 @@ def test_push_moments_of_a_walk_that_never_lifts_a_foot():
 
     scenario = Scenario()
     scenario.controller.mode = "pd_gravity"
+    moments = exams._walk_moments(dump_scenario(scenario))
+    for moment, phase in (("shift", "SHIFT"), ("single", "SWING")):
+        assert moments[moment].startswith(f"the undisturbed walk has no complete {phase} phase")
     scenario.sensors.period = 0.005
     moments = exams._walk_moments(dump_scenario(scenario))
     assert isinstance(moments["shift"], float)

@@ -81,3 +81,35 @@ def test_ramp_is_followed_with_lag_2v_over_w(dut, atlas):
     lag = (q0[0] + speed * t) - q[0]
     assert lag == pytest.approx(2 * speed / 10.0 + speed * 0.005, rel=0.05)
     assert q[30] == pytest.approx(speed, rel=1e-3)
+
+
+@pytest.mark.parametrize(
+    "mode, solve_period", [("whole_body_qp", 0.005), ("computed_torque", None)]
+)
+def test_in_the_walk_the_smoother_updates_at_the_solves_instants(mode, solve_period):
+    """The smoother takes the approval at the whole-body QP's own instants (its period and
+    offset, so they are equal in floating point and it is applied first), also when the
+    QP solves twice a planner tick; for a baseline (torques at every plant step), once a
+    planner tick, a quarter plant step before it."""
+    from atlas_drake.exams import _walk_station
+    from atlas_drake.sim.scenario import Scenario
+    from atlas_drake.sim.station import make_simulator
+
+    scenario = Scenario()
+    scenario.gait.steps = 1
+    scenario.controller.mode = mode
+    if solve_period is not None:
+        scenario.controller.whole_body_qp.solve_period = solve_period
+        scenario.sensors.period = solve_period
+    station = _walk_station(scenario)
+    simulator = make_simulator(station)
+    smoother = station.targets.GetSubsystemByName("smoother")
+    dt = station.plant.time_step()
+    simulator.AdvanceTo(0.016)  # past 15 ms: a QP instant of the 5 ms cycle, not a planner one
+    root = simulator.get_context()
+    updated = smoother.GetMyContextFromRoot(root).get_discrete_state(0).get_value()[-1]
+    if mode == "whole_body_qp":
+        solved = station.controller.last_solve(station.controller.GetMyContextFromRoot(root))
+        assert updated == solved["solve_time"] == pytest.approx(0.015 - 0.25 * dt)
+    else:
+        assert updated == pytest.approx(0.01 - 0.25 * dt, abs=1e-12)

@@ -36,8 +36,24 @@ def test_two_steps_walked_safely(two_steps):
 
     assert s["distance_m"] == feet_midpoint_distance(result.trace.meta["sole_poses"])
     # Measured: 2.03 deg (the 10 ms cycle's held torques let the light arm links wander
-    # further on the weak posture task: tests/test_exams.py, the stand).
+    # further on the weak posture task: tests/test_exams.py, the stand); the legs'
+    # largest is the swing knee's near touch-down, 1.65 deg (0.85 with a 5 ms cycle).
     assert s["max_joint_tracking_error_deg"] < 2.5
+    from atlas_drake.robot.joints import JOINT_GROUPS
+
+    targets = result.trace.signals["targets"]
+    legs = [n.removesuffix("_q_d") for n in targets.names if n.endswith("_q_d")]
+    legs = [n for n in legs if JOINT_GROUPS["left_leg"](n) or JOINT_GROUPS["right_leg"](n)]
+    assert len(legs) == 12
+    times, _ = result.trace.aligned("state", "targets")
+    legs_error = max(
+        np.abs(
+            np.interp(times, *result.trace.column("targets", f"{n}_q_d"))
+            - np.interp(times, *result.trace.column("state", f"{n}_q"))
+        ).max()
+        for n in legs
+    )
+    assert np.degrees(legs_error) < 2.0, np.degrees(legs_error)
     # The diagnostics judge the applied torques at each logged instant's estimate (with
     # the defaults the one they were solved from); a just-landed sole may take a CoP a
     # fraction of a mm outside (exams.run_load_transfer counts such ticks).

@@ -7,7 +7,7 @@ Rewards (``learning.transition_reward``): +20 on reaching the goal region, -10 w
 safety system vetoed the proposal (the move did not happen) or the measured CoM is in
 the penalty band (then the reverse action is executed), -0.001 otherwise. The veto
 verdict on a proposal arrives with the safety status one planner tick later (the
-safety system runs at twice the planner's rate).
+safety system checks each proposal at the instant the planner makes it).
 
 The compass frame: in a walk to a goal the states and actions are expressed in the
 frame of the goal sole (double support) or stance sole (single support), as planned

@@ -28,9 +28,9 @@ has the one period, 10 ms (100 Hz): the planner's, the safety system's (equal by
 ``Scenario.validate``), the sensing cycle's and the solve's.
 
 Roles that must act in order at one instant share its period and offset: event times
-are offset + k period in floating point, equal for two roles only then (with the
-smoother at 5 ms and the safety system at 10 ms, their "same" instant was an ulp apart
-about a third of the time). The pipeline needs a discrete plant (dt > 0).
+are offset + k period in floating point, equal for two roles only then (in a variant
+tried with the smoother at 5 ms and the safety system at 10 ms, their "same" instant was
+an ulp apart about a third of the time). The pipeline needs a discrete plant (dt > 0).
 """
 
 #: Fractions of a plant step by which each role acts before its tick (module docstring).

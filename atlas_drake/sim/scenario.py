@@ -184,7 +184,7 @@ class Scenario:
             "between plant steps (robot.cycle)",
         )
         check(
-            abs(self.safety.update_period - self.gait.planner_period) <= 1e-12,
+            self.safety.update_period == self.gait.planner_period,  # exactly: one instant
             f"safety.update_period ({self.safety.update_period:g} s) must equal "
             f"gait.planner_period ({self.gait.planner_period:g} s): it checks each proposal "
             "at the instant the planner makes it",
