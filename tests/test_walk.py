@@ -39,21 +39,14 @@ def test_two_steps_walked_safely(two_steps):
     # further on the weak posture task: tests/test_exams.py, the stand); the legs'
     # largest is the swing knee's near touch-down, 1.65 deg (0.85 with a 5 ms cycle).
     assert s["max_joint_tracking_error_deg"] < 2.5
-    from atlas_drake.robot.joints import JOINT_GROUPS
+    from atlas_drake.analysis.plots import tracking_errors
+    from atlas_drake.robot.joints import gain_group_indices
 
-    targets = result.trace.signals["targets"]
-    legs = [n.removesuffix("_q_d") for n in targets.names if n.endswith("_q_d")]
-    legs = [n for n in legs if JOINT_GROUPS["left_leg"](n) or JOINT_GROUPS["right_leg"](n)]
+    _, names, errors = tracking_errors(result.trace)
+    legs = gain_group_indices(names)["legs"]
     assert len(legs) == 12
-    times, _ = result.trace.aligned("state", "targets")
-    legs_error = max(
-        np.abs(
-            np.interp(times, *result.trace.column("targets", f"{n}_q_d"))
-            - np.interp(times, *result.trace.column("state", f"{n}_q"))
-        ).max()
-        for n in legs
-    )
-    assert np.degrees(legs_error) < 2.0, np.degrees(legs_error)
+    legs_error = np.degrees(np.abs(errors[:, legs]).max())
+    assert legs_error < 2.0, legs_error
     # The diagnostics judge the applied torques at each logged instant's estimate (with
     # the defaults the one they were solved from); a just-landed sole may take a CoP a
     # fraction of a mm outside (exams.run_load_transfer counts such ticks).
