@@ -1,6 +1,6 @@
 """Benchmark of the sweep: the same 8 one-step cases on 1 and on 2 Dask workers.
 
-Runs ``atlas_drake.sweep.run_sweep`` on one LocalCluster worker and on two (fresh
+Runs ``atlas_drake.sim.dask_runner.run_cases`` on one LocalCluster worker and on two (fresh
 folders each), ``--rounds`` times in the order 1 2 2 1 1 2 ... (with an even number of
 rounds a machine that drifts steadily slower or faster through the run favours neither);
 reports each sweep's wall time, their ratio (``speedup_2_over_1`` = all 1-worker walls /
@@ -28,8 +28,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from atlas_drake.sim.sweep import load_spec  # noqa: E402
-from atlas_drake.sweep import run_sweep  # noqa: E402
+from atlas_drake.sim.campaign import load_spec  # noqa: E402
+from atlas_drake.sim.dask_runner import run_cases  # noqa: E402
 
 TIMES = ("wall_time_s",)
 
@@ -90,7 +90,7 @@ def main() -> int:
         for sweep in range(2 * args.rounds):
             workers = (1, 2, 2, 1)[sweep % 4]
             start = time.perf_counter()
-            rows = run_sweep(spec, Path(tmp) / f"sweep{sweep}", workers, None, quiet=True)
+            rows = run_cases(spec, Path(tmp) / f"sweep{sweep}", workers, None, quiet=True)
             walls[workers].append(time.perf_counter() - start)
             results.append([{k: v for k, v in r.items() if k not in TIMES} for r in rows])
     speedup = sum(walls[1]) / sum(walls[2])

@@ -1,7 +1,7 @@
 """Benchmark of the learning core: the full default experiment and one pre-training.
 
 Measures, on this machine and in this run:
-- the full default experiment, ``python -m atlas_drake.train`` (20 repetitions x 2
+- the full default experiment, ``atlas-drake train`` (20 repetitions x 2
   approaches x 20 iterations, then the exploration/slip ablation), as a subprocess: wall
   time including interpreter start-up, imports, the figures and the files (target <= 60 s),
   and its Fig. 33 part alone as the run reports it (``wall_time_s``, target <= 20 s);
@@ -31,7 +31,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from atlas_drake import train  # noqa: E402
+from atlas_drake.learning import experiment  # noqa: E402
 from atlas_drake.learning import (  # noqa: E402
     ApproximateQAgent,
     pretrain_curriculum,
@@ -46,7 +46,7 @@ TARGET_PRETRAIN_S = 1.0
 
 def repetition_zero_generators(seed: int = 0):
     """The (pairs, curriculum, direct, curriculum world, direct world) generators of
-    repetition 0, as train.py makes them."""
+    repetition 0, as learning.experiment makes them."""
     rep = np.random.SeedSequence(seed).spawn(1)[0]
     return [np.random.default_rng(s) for s in rep.spawn(5)]
 
@@ -58,7 +58,7 @@ def time_pretraining(repeats: int = 3) -> float:
         curriculum_rng = repetition_zero_generators()[1]
         agent = ApproximateQAgent(rng=curriculum_rng)
         t0 = time.perf_counter()
-        pretrain_curriculum(agent, train.EXPERIMENT_CURRICULUM)
+        pretrain_curriculum(agent, experiment.EXPERIMENT_CURRICULUM)
         times.append(time.perf_counter() - t0)
     return float(np.median(times))
 
@@ -68,7 +68,7 @@ def time_direct_run(iterations: int = 20, repeats: int = 5) -> float:
     times = []
     for _ in range(repeats):
         pair_rng, _, direct_rng, _, world_rng = repetition_zero_generators()
-        env = train.EXPERIMENT_CURRICULUM.world(train.TEST_SIDE, world_rng)
+        env = experiment.EXPERIMENT_CURRICULUM.world(experiment.TEST_SIDE, world_rng)
         pairs = [env.random_pair(pair_rng) for _ in range(iterations)]
         agent = ApproximateQAgent(rng=direct_rng)
         t0 = time.perf_counter()

@@ -47,7 +47,7 @@ def walk_ratio(mode: str) -> dict:
     in turns, both see the same machine."""
     from bench_standing import plant_only_simulator
 
-    from atlas_drake.exams import _walk_station
+    from atlas_drake.sim.controller_exams import walk_station
 
     label = mode  # as asked: with its ":perfect" or "@N" suffix
     scenario = Scenario()
@@ -62,7 +62,7 @@ def walk_ratio(mode: str) -> dict:
         scenario.sensors.period = cycle
     else:
         scenario.controller.mode = mode
-    station = _walk_station(scenario)
+    station = walk_station(scenario)
     simulator = make_simulator(station)
     plant_simulator = plant_only_simulator(Scenario())[0]
     times = {"walk": np.zeros(2), "plant": np.zeros(2)}  # (wall, CPU) [s]

@@ -21,14 +21,15 @@ RANKS = {
     "analysis": 5,
     "sim": 6,
     "cli": 7,  # the command-line tools (app layer)
+    "__main__": 7,  # python -m atlas_drake: the atlas-drake command
+    # python -m atlas_drake.<command>: the same as atlas-drake <command>
     "run": 7,
     "train": 7,
     "exams": 7,
-    "plots": 7,
-    "traces": 7,
-    "compare": 7,
     "sweep": 7,
 }
+#: The top-level modules that only start a command of atlas_drake.cli.
+COMMAND_SHIMS = ("__main__", "run", "train", "exams", "sweep")
 
 
 def _layer(module: str) -> str:
@@ -82,7 +83,7 @@ def _modules_after_import(module: str) -> list:
 
 def test_plotting_imports_no_pydrake():
     assert _modules_after_import("atlas_drake.analysis.plots") == []
-    assert _modules_after_import("atlas_drake.plots") == []
+    assert _modules_after_import("atlas_drake.cli.plots_command") == []
 
 
 def test_drake_free_vocabulary():
@@ -95,3 +96,27 @@ def test_drake_free_vocabulary():
         "atlas_drake.learning",
     ):
         assert _modules_after_import(module) == [], module
+
+
+def test_no_module_name_means_two_things():
+    """Every module's file name is unique in the package, so no command module is the
+    name twin of a library module; ``config`` is the same role (a layer's configuration
+    dataclasses) in each layer that has one."""
+    seen = {}
+    for path in sorted(PACKAGE.rglob("*.py")):
+        if path.stem not in ("__init__", "config"):
+            seen.setdefault(path.stem, []).append(str(path.relative_to(PACKAGE)))
+    assert {k: v for k, v in seen.items() if len(v) > 1} == {}
+
+
+def test_command_modules_live_in_cli():
+    """Top-level modules are the package's command shims (and ``validation``, the range
+    checks every layer shares): each shim imports its command from atlas_drake.cli and
+    holds no logic of its own (no function or class)."""
+    for path in PACKAGE.glob("*.py"):
+        if path.stem in ("__init__", "validation"):
+            continue
+        assert path.stem in COMMAND_SHIMS, path.name
+        tree = ast.parse(path.read_text())
+        assert not [n for n in tree.body if isinstance(n, ast.FunctionDef | ast.ClassDef)]
+        assert all(m.startswith("atlas_drake.cli.") for m in _imports(path)), path.name

@@ -91,7 +91,7 @@ def test_in_the_walk_the_smoother_updates_at_the_solves_instants(mode, solve_per
     offset, so they are equal in floating point and it is applied first), also when the
     QP solves twice a planner tick; for a baseline (torques at every plant step), once a
     planner tick, a quarter plant step before it."""
-    from atlas_drake.exams import _walk_station
+    from atlas_drake.sim.controller_exams import walk_station
     from atlas_drake.sim.scenario import Scenario
     from atlas_drake.sim.station import make_simulator
 
@@ -101,7 +101,7 @@ def test_in_the_walk_the_smoother_updates_at_the_solves_instants(mode, solve_per
     if solve_period is not None:
         scenario.controller.whole_body_qp.solve_period = solve_period
         scenario.sensors.period = solve_period
-    station = _walk_station(scenario)
+    station = walk_station(scenario)
     simulator = make_simulator(station)
     smoother = station.targets.GetSubsystemByName("smoother")
     dt = station.plant.time_step()

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from atlas_drake.sim.scenario import load_scenario
-from atlas_drake.sim.sweep import (
+from atlas_drake.sim.campaign import (
     SweepError,
     case_id,
     case_scenario,
@@ -18,7 +18,7 @@ from atlas_drake.sim.sweep import (
     write_results,
 )
 from atlas_drake.sim.walk import walk
-from atlas_drake.sweep import run_sweep
+from atlas_drake.sim.dask_runner import run_cases
 
 TIMES = ("wall_time_s", "realtime_factor", "pretrain_wall_s", "controller_tick_us_median")
 
@@ -84,7 +84,7 @@ def test_a_case_gives_the_same_summary_alone_and_in_the_sweep(tmp_path):
         _spec(tmp_path, "base: {gait: {steps: 1, pretrain: false}}\ncases: [{random_seed: 3}]\n")
     )
     out = tmp_path / "sweep"
-    (row,) = run_sweep(spec, out, workers=1, scheduler=None, quiet=True)
+    (row,) = run_cases(spec, out, workers=1, scheduler=None, quiet=True)
     folder = out / "cases" / row["case"]
     in_sweep = json.loads((folder / "summary.json").read_text())
     scenario = load_scenario(folder / "scenario.yaml")
@@ -94,7 +94,7 @@ def test_a_case_gives_the_same_summary_alone_and_in_the_sweep(tmp_path):
             assert alone.summary[key] == in_sweep[key], key
     assert (out / "cases" / row["case"] / "traces.npz").is_file()
     # Resumable: the finished case is not run again.
-    (again,) = run_sweep(spec, out, workers=1, scheduler=None, quiet=True)
+    (again,) = run_cases(spec, out, workers=1, scheduler=None, quiet=True)
     assert again == row
 
 
@@ -114,7 +114,7 @@ def test_the_example_specs_load_and_their_rows_draw():
 
 
 def test_an_interrupted_case_is_not_finished(tmp_path):
-    from atlas_drake.sim.sweep import finished_summary
+    from atlas_drake.sim.campaign import finished_summary
 
     (tmp_path / "summary.json").write_text(json.dumps({"exit_status": 0, "interrupted": False}))
     assert finished_summary(tmp_path)["exit_status"] == 0
@@ -136,7 +136,7 @@ def test_a_case_that_writes_no_summary_is_a_failed_row_not_the_sweeps_end(tmp_pa
 def test_a_case_whose_task_raised_is_a_failed_row():
     """A task that raised (its worker died: Dask's KilledWorker) is that case's failure,
     not the sweep's end."""
-    from atlas_drake.sweep import _case_summary
+    from atlas_drake.sim.dask_runner import _case_summary
 
     class Lost:
         def result(self):
@@ -159,7 +159,7 @@ def test_the_local_cluster_runs_with_dasks_background_work_turned_down():
     import dask
     from distributed import Client
 
-    from atlas_drake.sweep import QUIET_CLUSTER, local_cluster
+    from atlas_drake.sim.dask_runner import QUIET_CLUSTER, local_cluster
 
     def settings(**config):  # QUIET_CLUSTER's keys as read here (or on a worker)
         return {key: dask.config.get(key, **config) for key in QUIET_CLUSTER}

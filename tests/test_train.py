@@ -1,4 +1,4 @@
-"""python -m atlas_drake.train: outputs, determinism, bad arguments, Ctrl-C."""
+"""atlas-drake train (learning.experiment): outputs, determinism, bad arguments, Ctrl-C."""
 
 import csv
 import json
@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from atlas_drake import train
+from atlas_drake.cli import train_command
+from atlas_drake.learning import experiment as train
 from atlas_drake.learning import ApproximateQAgent, SupportSquareEnv
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -65,7 +66,7 @@ def two_runs(tmp_path_factory):
     dirs = [tmp_path_factory.mktemp(name) for name in ("run_a", "run_b")]
     for d in dirs:
         assert (
-            train.main(
+            train_command.main(
                 [
                     "--repetitions",
                     "2",
@@ -200,7 +201,7 @@ def test_ctrl_c_writes_what_is_finished(tmp_path, monkeypatch):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(train, "iterate_repetitions", interrupted_after_one)
-    status = train.main(
+    status = train_command.main(
         ["--repetitions", "3", "--iterations", "2", "--out", str(tmp_path), "--quiet", *FAST]
     )
     assert status == 130
@@ -234,7 +235,7 @@ def test_the_ratio_counts_displacements_and_a_punished_move_twice():
 
 def test_unconverged_pretraining_is_a_warning(tmp_path, capsys):
     args = ["--repetitions", "2", "--iterations", "1", "--out", str(tmp_path), "--quiet"]
-    assert train.main([*args, "--max-sweeps", "1", "--sweep-exploration", "none"]) == 0
+    assert train_command.main([*args, "--max-sweeps", "1", "--sweep-exploration", "none"]) == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["approaches"]["curriculum"]["pretraining"]["unconverged_repetitions"] == [0, 1]
     assert (

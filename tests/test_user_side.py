@@ -43,7 +43,7 @@ def run_folder(atlas, tmp_path_factory):
 
 
 def test_plots_takes_a_run_folder_and_writes_into_plots(run_folder):
-    result = _tool("atlas_drake.plots", str(run_folder), "--format", "svg", "--dpi", "60")
+    result = _tool("atlas_drake", "plots", str(run_folder), "--format", "svg", "--dpi", "60")
     assert result.returncode == 0, result.stderr
     written = result.stdout.split()
     assert written and all(p.startswith(str(run_folder / "plots")) for p in written)
@@ -52,17 +52,17 @@ def test_plots_takes_a_run_folder_and_writes_into_plots(run_folder):
 
 @pytest.mark.parametrize("args", [("/nonexistent/run",), ("/nonexistent/traces.npz",)])
 def test_plots_bad_input_is_one_line(args):
-    result = _tool("atlas_drake.plots", *args)
+    result = _tool("atlas_drake", "plots", *args)
     assert result.returncode == 2
     assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
 
 
 def test_plots_usage_names_the_module():
-    assert "python -m atlas_drake.plots" in _tool("atlas_drake.plots", "--help").stdout
+    assert "atlas-drake plots" in _tool("atlas_drake", "plots", "--help").stdout
 
 
 def test_traces_export_writes_a_csv_a_signal_with_units(run_folder, tmp_path):
-    result = _tool("atlas_drake.traces", "export", str(run_folder), "--csv", "--out", str(tmp_path))
+    result = _tool("atlas_drake", "traces", "export", str(run_folder), "--csv", "--out", str(tmp_path))
     assert result.returncode == 0, result.stderr
     trace = Trace.load(run_folder / "traces.npz")
     assert sorted(p.stem for p in tmp_path.glob("*.csv")) == sorted(trace.signals)
@@ -71,7 +71,7 @@ def test_traces_export_writes_a_csv_a_signal_with_units(run_folder, tmp_path):
     assert len(lines) == 1 + len(trace.signals["safety_status"].times)
     table = np.loadtxt(tmp_path / "safety_status.csv", delimiter=",", skiprows=1)
     np.testing.assert_allclose(table[:, 1:], trace.signals["safety_status"].data, rtol=1e-8)
-    bad = _tool("atlas_drake.traces", "export", "/nonexistent", "--csv")
+    bad = _tool("atlas_drake", "traces", "export", "/nonexistent", "--csv")
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
 
 
@@ -86,7 +86,7 @@ def test_column_units():
 
 def test_compare_prints_the_table_and_writes_overlays(run_folder, tmp_path):
     out = tmp_path / "cmp"
-    result = _tool("atlas_drake.compare", str(run_folder), str(run_folder), "--out", str(out))
+    result = _tool("atlas_drake", "compare", str(run_folder), str(run_folder), "--out", str(out))
     assert result.returncode == 0, result.stderr
     assert "least support margin [mm]" in result.stdout and "50.0" in result.stdout
     assert sorted(p.name for p in out.iterdir()) == [
@@ -94,7 +94,7 @@ def test_compare_prints_the_table_and_writes_overlays(run_folder, tmp_path):
         "support_margins.png",
         "tracking.png",
     ]
-    bad = _tool("atlas_drake.compare", str(tmp_path))
+    bad = _tool("atlas_drake", "compare", str(tmp_path))
     assert bad.returncode == 2 and "no summary.json" in bad.stderr
 
 
@@ -103,7 +103,7 @@ def test_compare_reads_a_sweeps_results(tmp_path):
     sweep.mkdir()
     rows = [{"case": "a", "steps_completed": 3, "steps_requested": 3, "fell": False}]
     (sweep / "results.json").write_text(json.dumps({"rows": rows}))
-    result = _tool("atlas_drake.compare", str(sweep), "--out", str(tmp_path / "cmp"))
+    result = _tool("atlas_drake", "compare", str(sweep), "--out", str(tmp_path / "cmp"))
     assert result.returncode == 0 and "sweep[a]" in result.stdout
 
 

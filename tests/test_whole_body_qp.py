@@ -400,12 +400,12 @@ def test_the_first_solve_at_initialization_reads_the_initialized_smoother():
     follows the smoother's initialization (an unrestricted one): it tracks the measured
     posture, not the smoother's unset state (zeros: a CoM error of about a metre)."""
     from atlas_drake.control.whole_body_qp import TASK_NAMES
-    from atlas_drake.exams import _walk_station
+    from atlas_drake.sim.controller_exams import walk_station
     from atlas_drake.sim.station import make_simulator
 
     scenario = Scenario()
     scenario.gait.steps = 1
-    station = _walk_station(scenario)
+    station = walk_station(scenario)
     simulator = make_simulator(station)
     context = station.controller.GetMyContextFromRoot(simulator.get_context())
     last = station.controller.last_solve(context)

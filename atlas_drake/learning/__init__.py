@@ -2,7 +2,9 @@
 
 - :mod:`.compass`: the 8 compass directions (x north, y west), the 66 states, the 8 actions;
 - :mod:`.agent`: :class:`ApproximateQAgent`, approximate Q-learning on the thesis' 5 features;
-- :mod:`.gridworld`: the scaled support-polygon world (gymnasium API) and the curriculum.
+- :mod:`.gridworld`: the scaled support-polygon world (gymnasium API) and the curriculum;
+- :mod:`.experiment`: the thesis' curriculum experiment (Fig. 33) and its ablation
+  (``run_experiment``), :mod:`.experiment_figures` its figures (matplotlib).
 """
 
 from .agent import (

@@ -1,6 +1,6 @@
 """Redraw the figures of a walk from its run folder (or its traces.npz), without pydrake.
 
-    python -m atlas_drake.plots runs/<run> [--out DIR]
+    atlas-drake plots runs/<run> [--out DIR]
 
 Writes the PNGs of ``atlas_drake.analysis.plots.save_all`` into ``<run>/plots/`` (or
 DIR) and prints their paths.
@@ -14,8 +14,8 @@ from atlas_drake.analysis.traces import Trace, TraceError
 from atlas_drake.cli import OneLineParser, add_figure_options
 
 
-def main(argv=None) -> int:
-    parser = OneLineParser(prog="python -m atlas_drake.plots", description=__doc__.split("\n\n")[0])
+def main(argv=None, prog: str = "atlas-drake plots") -> int:
+    parser = OneLineParser(prog=prog, description=__doc__.split("\n\n")[0])
     parser.add_argument("run", type=Path, help="a run folder, or its traces.npz")
     parser.add_argument("--out", type=Path, default=None, help="folder for the figures")
     add_figure_options(parser)
@@ -32,7 +32,3 @@ def main(argv=None) -> int:
     for written in save_all(trace, args.out or path.parent / "plots", args.dpi, args.format):
         print(written)
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

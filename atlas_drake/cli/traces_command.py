@@ -1,6 +1,6 @@
 """A run's logged signals for other tools.
 
-    python -m atlas_drake.traces export runs/<run> --csv [--out DIR]
+    atlas-drake traces export runs/<run> --csv [--out DIR]
 
 writes one CSV a signal (``state.csv``, ``actuation.csv``, ...) into ``<run>/csv/`` (or
 DIR): a header ``time [s],<column> [<unit>],...`` then a row per logged sample.
@@ -13,10 +13,8 @@ from atlas_drake.analysis.traces import Trace, TraceError, export_csv
 from atlas_drake.cli import OneLineParser
 
 
-def main(argv=None) -> int:
-    parser = OneLineParser(
-        prog="python -m atlas_drake.traces", description=__doc__.split("\n\n")[0]
-    )
+def main(argv=None, prog: str = "atlas-drake traces") -> int:
+    parser = OneLineParser(prog=prog, description=__doc__.split("\n\n")[0])
     commands = parser.add_subparsers(dest="command", required=True, metavar="export")
     export = commands.add_parser("export", help="write the signals as CSV files")
     export.add_argument("run", type=Path, help="a run folder, or its traces.npz")
@@ -32,7 +30,3 @@ def main(argv=None) -> int:
     for written in export_csv(trace, args.out or path.parent / "csv"):
         print(written)
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,6 +1,6 @@
 """Compare runs: their summaries side by side and overlay figures.
 
-    python -m atlas_drake.compare runs/a runs/b [runs/sweep ...] [--out DIR]
+    atlas-drake compare runs/a runs/b [runs/sweep ...] [--out DIR]
 
 prints a table (steps, distance, speed, least margin, tracking error, controller tick,
 wall time, ...) and writes com_paths, support_margins and tracking figures into DIR
@@ -14,10 +14,8 @@ from atlas_drake.analysis.compare import CompareError, load_runs, overlay_figure
 from atlas_drake.cli import OneLineParser, add_figure_options
 
 
-def main(argv=None) -> int:
-    parser = OneLineParser(
-        prog="python -m atlas_drake.compare", description=__doc__.split("\n\n")[0]
-    )
+def main(argv=None, prog: str = "atlas-drake compare") -> int:
+    parser = OneLineParser(prog=prog, description=__doc__.split("\n\n")[0])
     parser.add_argument("runs", nargs="+", type=Path, help="run folders (or sweep folders)")
     parser.add_argument("--out", type=Path, default=Path("runs/compare"), help="figure folder")
     add_figure_options(parser)
@@ -41,7 +39,3 @@ def main(argv=None) -> int:
         figure.savefig(path, dpi=args.dpi)
         print(path)
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
