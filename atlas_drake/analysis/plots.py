@@ -1,6 +1,6 @@
 """Figures of a walk from its Trace (``traces.npz``); ``save_all`` writes them as PNGs.
 
-    python -m atlas_drake.plots runs/<run> [--out DIR]
+    atlas-drake plots runs/<run> [--out DIR]
 
 One function per figure, each taking a Trace and returning a matplotlib Figure (drawn
 with the Agg canvas, no pyplot state):

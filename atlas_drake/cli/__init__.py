@@ -1,4 +1,4 @@
-"""What the command-line tools share (no Drake import: ``atlas_drake.train`` uses it)."""
+"""What the command-line tools share (no Drake import: `atlas-drake train` needs none)."""
 
 import argparse
 

@@ -6,7 +6,7 @@ The weights file (``weights.json`` of a run) holds all three agents::
      "agents": {"double": {...}, "single_left": {...}, "single_right": {...}}}
 
 each entry being ``ApproximateQAgent.to_dict()``. A file of one agent (what
-``python -m atlas_drake.train`` writes, ``ApproximateQAgent.save``) is accepted too: the
+``atlas-drake train`` writes, ``ApproximateQAgent.save``) is accepted too: the
 three agents share one state space and are pre-trained alike, so all three start from
 that agent.
 """

@@ -2,8 +2,8 @@
 
 Used by ``python -m atlas_drake.run`` and the notebooks. The run folder holds:
 - ``summary.json``: the figures of the run (see ``summarize``);
-- ``traces.npz``: every logged signal (``atlas_drake.traces.Trace``);
-- ``plots/``: the figures of ``atlas_drake.plots.save_all``;
+- ``traces.npz``: every logged signal (``atlas_drake.analysis.traces.Trace``);
+- ``plots/``: the figures of ``atlas_drake.analysis.plots.save_all``;
 - ``replay.html``: a self-contained Meshcat recording (unless ``replay=False``);
 - ``weights.json``: the three agents after the walk (load them with ``--weights``).
 A fall, a stop of the planner or Ctrl-C end the simulation early; everything logged
