@@ -69,6 +69,7 @@ def _same(a: dict, b: dict) -> bool:
     )
 
 
+@pytest.mark.slow
 def test_two_simulators_of_one_diagram_share_nothing(station):
     alone = _simulator(station, seed=0)
     alone.AdvanceTo(DURATION)
@@ -91,6 +92,7 @@ def test_two_simulators_of_one_diagram_share_nothing(station):
     assert all(agent.weights == (0.0,) * 5 for agent in default.values())
 
 
+@pytest.mark.slow
 def test_a_reinitialised_simulator_repeats_its_first_run(station):
     simulator = _simulator(station, seed=0)
     simulator.AdvanceTo(DURATION)

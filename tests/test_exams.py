@@ -15,6 +15,7 @@ def tracking():
     return {m: exams.run_tracking(Scenario(), m) for m in ("computed_torque", "pd_gravity")}
 
 
+@pytest.mark.slow
 def test_stand_10_s():
     r = exams.run_stand(Scenario(), duration=10.0)
     print("stand:", r)
@@ -34,6 +35,7 @@ def test_stand_10_s():
     assert r["feasible_fraction"] == 1.0
 
 
+@pytest.mark.slow
 def test_computed_torque_tracks_better_than_pd_gravity(tracking):
     ct, pd = tracking["computed_torque"], tracking["pd_gravity"]
     print(
@@ -46,6 +48,7 @@ def test_computed_torque_tracks_better_than_pd_gravity(tracking):
     assert ct["rms_joint_error_deg"] < pd["rms_joint_error_deg"]
 
 
+@pytest.mark.slow
 def test_load_transfer_one_scripted_step():
     r = exams.run_load_transfer(Scenario())
     print("load transfer:", r)
@@ -76,6 +79,7 @@ def test_load_transfer_one_scripted_step():
         assert foot["min_cop_margin_m"] >= -1e-3, side
 
 
+@pytest.mark.slow
 def test_run_push_standing_tells_survival_from_a_fall():
     small = exams.run_push(Scenario(), 0.0, 10.0, "standing")
     assert small["survived"] and small["push_time_s"] == exams.PUSH_STANDING_TIME
@@ -153,6 +157,7 @@ def test_push_exam_reports_a_moment_the_walk_never_reaches(tmp_path, monkeypatch
     assert plot.stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_push_moments_of_a_walk_that_never_lifts_a_foot():
     """pd_gravity's undisturbed walk (the real one), sensing every 5 ms, has a shift but
     no swing: the single moment is the reason, a sentence, not a time. (With the default

@@ -9,6 +9,9 @@ from atlas_drake.planning.config import GoalConfig
 from atlas_drake.sim.scenario import Scenario
 from atlas_drake.sim.walk import walk
 
+#: Every test reads the module's walk (about 20 s).
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def turn(tmp_path_factory):

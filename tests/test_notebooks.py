@@ -63,6 +63,7 @@ def kernel_env(tmp_path, monkeypatch):
     return work
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_runs_top_to_bottom(path, kernel_env):
     nb = nbformat.read(path, as_version=4)

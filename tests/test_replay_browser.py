@@ -17,6 +17,9 @@ import subprocess
 import numpy as np
 import pytest
 
+#: A walk and a Chromium run (about 10 s and 5-30 s).
+pytestmark = pytest.mark.slow
+
 BROWSERS = ("chromium", "chromium-browser", "google-chrome")
 WINDOW = (1280, 800)
 #: Virtual time the page runs before the screenshot [ms]: the scene is decoded and drawn

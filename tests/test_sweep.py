@@ -79,6 +79,7 @@ def test_results_csv_and_json(tmp_path):
         assert list(csv.DictReader(f)) == quoted  # commas and quotes survive
 
 
+@pytest.mark.slow
 def test_a_case_gives_the_same_summary_alone_and_in_the_sweep(tmp_path):
     spec = load_spec(
         _spec(tmp_path, "base: {gait: {steps: 1, pretrain: false}}\ncases: [{random_seed: 3}]\n")

@@ -11,6 +11,9 @@ from atlas_drake.sim.disturbances import Disturbance
 from atlas_drake.sim.scenario import Scenario
 from atlas_drake.sim.walk import walk
 
+#: Every test walks (the two-step walk about 20 s, each interrupted one 3-20 s).
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def two_steps(tmp_path_factory):
