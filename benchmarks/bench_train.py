@@ -31,9 +31,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from atlas_drake.learning import experiment  # noqa: E402
 from atlas_drake.learning import (  # noqa: E402
     ApproximateQAgent,
+    experiment,  # noqa: E402
     pretrain_curriculum,
     run_episode,
 )

@@ -5,8 +5,8 @@ import json
 import pytest
 
 from atlas_drake.cli import exams_command
-from atlas_drake.sim import controller_exams as exams
 from atlas_drake.control.whole_body_qp import WRENCH_TOLERANCE
+from atlas_drake.sim import controller_exams as exams
 from atlas_drake.sim.scenario import Scenario
 
 
@@ -128,7 +128,10 @@ def test_push_exam_bisects_only_the_chosen_directions(monkeypatch, capsys):
         return {"survived": impulse <= (30.0 if deg == 90.0 else 50.0)}
 
     monkeypatch.setattr(exams, "run_push", fake_run_push)
-    assert exams_command.main(["push", "--moments", "single", "--directions", "90", "270", "--json"]) == 0
+    assert (
+        exams_command.main(["push", "--moments", "single", "--directions", "90", "270", "--json"])
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)["push"]["single"]
     assert set(pushed) == {90.0, 270.0}
     assert list(out["directions"]) == ["90", "270"]
@@ -150,7 +153,10 @@ def test_push_exam_reports_a_moment_the_walk_never_reaches(tmp_path, monkeypatch
 
     monkeypatch.setattr(exams, "run_push", fake_run_push)
     plot = tmp_path / "polar.png"
-    assert exams_command.main(["push", "--moments", "standing,single", "--json", "--plot", str(plot)]) == 0
+    assert (
+        exams_command.main(["push", "--moments", "standing,single", "--json", "--plot", str(plot)])
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)["push"]
     assert out["standing"]["reached"] and 27.5 <= out["standing"]["min_survived_n_s"] <= 30.0
     assert out["single"] == {"moment": "single", "reached": False, "reason": "no SWING phase"}

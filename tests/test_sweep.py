@@ -6,7 +6,6 @@ import json
 
 import pytest
 
-from atlas_drake.sim.scenario import load_scenario
 from atlas_drake.sim.campaign import (
     SweepError,
     case_id,
@@ -17,8 +16,9 @@ from atlas_drake.sim.campaign import (
     run_case,
     write_results,
 )
-from atlas_drake.sim.walk import walk
 from atlas_drake.sim.dask_runner import run_cases
+from atlas_drake.sim.scenario import load_scenario
+from atlas_drake.sim.walk import walk
 
 TIMES = ("wall_time_s", "realtime_factor", "pretrain_wall_s", "controller_tick_us_median")
 

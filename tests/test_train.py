@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from atlas_drake.cli import train_command
-from atlas_drake.learning import experiment as train
 from atlas_drake.learning import ApproximateQAgent, SupportSquareEnv
+from atlas_drake.learning import experiment as train
 
 ROOT = Path(__file__).resolve().parents[1]
 APPROACH_KEYS = {

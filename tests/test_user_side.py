@@ -62,7 +62,9 @@ def test_plots_usage_names_the_module():
 
 
 def test_traces_export_writes_a_csv_a_signal_with_units(run_folder, tmp_path):
-    result = _tool("atlas_drake", "traces", "export", str(run_folder), "--csv", "--out", str(tmp_path))
+    result = _tool(
+        "atlas_drake", "traces", "export", str(run_folder), "--csv", "--out", str(tmp_path)
+    )
     assert result.returncode == 0, result.stderr
     trace = Trace.load(run_folder / "traces.npz")
     assert sorted(p.stem for p in tmp_path.glob("*.csv")) == sorted(trace.signals)
