@@ -1,8 +1,10 @@
-"""WholeBodyQpController on its own: FixValue the inputs, Eval, check the physics.
+"""WholeBodyQpController on its own: FixValue the inputs, Eval, check the physics; and
+its formulation and solver alone, on a hand-made robot without Drake.
 
 The physics checks do not reuse the controller's algebra: the output torques are fed
 to the constrained forward dynamics (stance soles held still) computed here from M,
-C v - tau_g, the joint damping and the sole Jacobians.
+C v - tau_g, the joint damping and the sole Jacobians; the formulation's QP is checked
+against its cost as written and a KKT solve built here.
 """
 
 import numpy as np
@@ -10,12 +12,12 @@ import pytest
 from conftest import rolled_about_sole
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from atlas_drake.control.qp_formulation import rotation_error
 from atlas_drake.control.whole_body_qp import (
     DIAGNOSTIC_NAMES,
     SOLVER_QP,
     SOLVER_QP_FAILED,
     WholeBodyQpController,
-    rotation_error,
     stance_wrench_feasible,
 )
 from atlas_drake.robot.contact import SOLE, SupportMode
@@ -463,3 +465,279 @@ def test_a_cycle_solves_for_the_targets_the_smoother_took_at_the_same_instant(at
     held = _smoothed_first_cycle(atlas, 0.0)
     moved = _smoothed_first_cycle(atlas, 0.02)
     assert np.abs(moved - held).max() > 1.0  # [N m]: w^2 d = 2 rad/s^2 on every joint
+
+
+# ------------------------------------------------- the formulation and the solver alone
+# A hand-made floating robot, no Drake: the base (6 velocities) and a 6-joint leg to one
+# sole, J_S = [I L]; a random SPD mass matrix, so the formulation's algebra is checked
+# against an independent KKT solve of the QP as written (module docstring of
+# control.qp_formulation).
+MU = 0.5
+
+
+def _edge_wrenches() -> np.ndarray:
+    """E (6, 16): unit pyramid edges (mu = MU) at the corners of a 0.2 x 0.1 m sole."""
+    columns = []
+    for cx, cy in ((0.1, 0.05), (0.1, -0.05), (-0.1, 0.05), (-0.1, -0.05)):
+        for tx, ty in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            d = np.array([MU * tx, MU * ty, 1.0]) / np.hypot(MU, 1.0)
+            columns.append(np.concatenate([np.cross([cx, cy, 0.0], d), d]))
+    return np.array(columns).T
+
+
+def _toy(limit=1e4, floor=-1e3, com_weight=10.0):
+    """(formulation, terms) of the hand-made robot (mass 20 kg, at rest in gravity)."""
+    from atlas_drake.control.qp_formulation import AccelerationTask, QpFormulation, QpTerms
+
+    rng = np.random.default_rng(3)
+    nv = 12
+    B = rng.normal(size=(nv, nv))
+    M = B @ B.T + nv * np.eye(nv)
+    h = np.zeros(nv)
+    h[5] = 20.0 * G  # the base held against gravity
+    h[6:] = rng.normal(size=6)
+    J_S = np.hstack([np.eye(6), rng.normal(size=(6, 6))])
+    tasks = (
+        AccelerationTask(1.0, rng.normal(size=3), J=rng.normal(size=(3, nv)), bias=np.ones(3)),
+        AccelerationTask(0.1, rng.normal(size=6), rows=slice(6, 12)),
+    )
+    terms = QpTerms(
+        M=M,
+        h=h,
+        J_S=(J_S,),
+        Jdot_v_S=(0.1 * rng.normal(size=6),),
+        R_WS=(np.eye(3),),
+        shares=(1.0,),
+        a_com=np.array([0.2, 0.0, 0.0]),
+        tasks=tasks,
+    )
+    formulation = QpFormulation(
+        _edge_wrenches(),
+        mass=20.0,
+        gravity=np.array([0.0, 0.0, -G]),
+        limits_v=np.full(6, limit),
+        beta_floor=floor,
+        com_weight=com_weight,
+        force_weight=1e-3,
+        share_floor=0.02,
+        acceleration_weight=1e-4,
+    )
+    return formulation, terms
+
+
+def _cost(formulation, terms, beta, vdot) -> float:
+    """The QP's cost as written (tasks, CoM by Newton's law, regularisations)."""
+    F, cost = formulation, 0.0
+    for task in terms.tasks:
+        Jv = vdot[task.rows] if task.J is None else task.J @ vdot
+        bias = 0.0 if task.bias is None else task.bias
+        cost += 0.5 * task.weight * np.sum((Jv + bias - task.acceleration) ** 2)
+    f_W = np.hstack([R @ F.E[3:] for R in terms.R_WS]) @ beta
+    cost += 0.5 * F.com_weight * np.sum((f_W / F.mass + F.gravity - terms.a_com) ** 2)
+    r = F.force_weight / (terms.shares[0] + F.share_floor)
+    return cost + 0.5 * r * beta @ beta + 0.5 * F.acceleration_weight * vdot @ vdot
+
+
+def _quadratic(fn, n: int) -> tuple:
+    """(g, H) of a quadratic fn(z) = c + g^T z + 1/2 z^T H z (z of size n), exactly,
+    from its values at 0, at the unit vectors and at their sums (and negatives)."""
+    units = np.eye(n)
+    c = fn(np.zeros(n))
+    plus = np.array([fn(e) for e in units])
+    g = 0.5 * (plus - np.array([fn(-e) for e in units]))
+    H = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            H[i, j] = fn(units[i] + units[j]) - plus[i] - plus[j] + c
+    return g, H
+
+
+def _kkt(formulation, terms):
+    """(beta, v') minimising ``_cost`` subject to the stance and base rows only (no
+    bounds), by one KKT solve built here from ``_cost`` and the terms."""
+    F, M, h = formulation, terms.M, terms.h
+    (J_S,), (Jdv,) = terms.J_S, terms.Jdot_v_S
+    nb, nv = F.E.shape[1], M.shape[0]
+    g, H = _quadratic(lambda z: _cost(F, terms, z[:nb], z[nb:]), nb + nv)
+    Aeq = np.zeros((12, nb + nv))
+    Aeq[:6, nb:] = J_S  # J_S v' = -J'_S v
+    Aeq[6:, :nb], Aeq[6:, nb:] = -(J_S.T @ F.E)[:6], M[:6]  # M_b v' - G_b beta = -h_b
+    K = np.block([[H, Aeq.T], [Aeq, np.zeros((12, 12))]])
+    rhs = np.concatenate([-g, -Jdv, -h[:6]])
+    z = np.linalg.solve(K, rhs)[: nb + nv]
+    return z[:nb], z[nb:]
+
+
+def test_building_the_controller_limits_blas_to_one_thread(atlas):
+    from threadpoolctl import threadpool_info
+
+    _make(atlas)
+    blas = [lib for lib in threadpool_info() if lib["user_api"] == "blas"]
+    assert blas and all(lib["num_threads"] == 1 for lib in blas)
+
+
+def test_formulation_imports_no_drake():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, atlas_drake.control.qp_formulation, atlas_drake.control.qp_solver\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] == 'pydrake'))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+
+
+def test_reduced_qp_keeps_the_rows_bounds_and_cost_of_the_qp_as_written():
+    from atlas_drake.control.qp_solver import INF
+
+    F, terms = _toy(floor=2.0)
+    rqp = F.reduced(terms)
+    qp, nb = rqp.qp, F.E.shape[1]
+    assert qp.H.shape == (nb, nb) and qp.A.shape == (6, nb) and qp.num_bounded == nb
+    np.testing.assert_array_equal(qp.lower[:nb], 2.0)  # beta >= beta_0
+    np.testing.assert_array_equal(qp.upper[:nb], INF)
+    rng = np.random.default_rng(0)
+    betas = [rng.uniform(0.0, 50.0, nb) for _ in range(3)]
+    costs = []
+    for beta in betas:
+        vdot, tau, base, _ = F.outcome(rqp, beta)
+        # v' = v0 + V beta keeps the stance sole still and obeys the base rows, any beta.
+        np.testing.assert_allclose(terms.J_S[0] @ vdot + terms.Jdot_v_S[0], 0.0, atol=1e-7)
+        G_b = (terms.J_S[0].T @ F.E)[:6]
+        np.testing.assert_allclose(terms.M[:6] @ vdot + terms.h[:6], G_b @ beta, atol=1e-7)
+        np.testing.assert_allclose(base, 0.0, atol=1e-7)
+        # The torque rows are the joint rows of the dynamics.
+        G_j = (terms.J_S[0].T @ F.E)[6:]
+        np.testing.assert_allclose(tau, terms.M[6:] @ vdot + terms.h[6:] - G_j @ beta, atol=1e-8)
+        np.testing.assert_allclose(qp.upper[nb:] - qp.A @ beta, F.limits_v - tau, atol=1e-8)
+        np.testing.assert_allclose(qp.lower[nb:] - qp.A @ beta, -F.limits_v - tau, atol=1e-8)
+        costs.append(_cost(F, terms, beta, vdot) - (0.5 * beta @ qp.H @ beta + qp.f @ beta))
+    # The reduced cost is the cost as written up to a constant.
+    np.testing.assert_allclose(costs, costs[0], rtol=1e-9)
+
+
+def test_reduced_and_full_qp_have_the_solution_of_the_kkt_system():
+    from atlas_drake.control.qp_solver import OPTIMAL, DaqpSolver
+
+    F, terms = _toy()  # floor and torque limits far away: only the equalities act
+    beta_kkt, vdot_kkt = _kkt(F, terms)
+    solver = DaqpSolver(primal_tolerance=1e-9)
+    rqp = F.reduced(terms)
+    beta, status, _ = solver.solve(rqp.qp)
+    assert status == OPTIMAL
+    np.testing.assert_allclose(beta, beta_kkt, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(F.outcome(rqp, beta)[0], vdot_kkt, rtol=1e-6, atol=1e-6)
+    x, status, _ = solver.solve(F.full(terms))
+    assert status == OPTIMAL
+    np.testing.assert_allclose(x[: len(beta)], beta_kkt, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(x[len(beta) :], vdot_kkt, rtol=1e-6, atol=1e-6)
+
+
+def test_a_heavy_com_task_makes_the_edge_forces_give_newtons_law():
+    from atlas_drake.control.qp_solver import DaqpSolver
+
+    F, terms = _toy(com_weight=1e6)
+    rqp = F.reduced(terms)
+    com = F.outcome(rqp, DaqpSolver().solve(rqp.qp)[0])[3]  # F_W beta / m + g - a_com
+    np.testing.assert_allclose(com, 0.0, atol=1e-3)  # [m/s^2], against g = 9.81
+
+
+def test_edge_force_floor_binds_in_both_forms():
+    from atlas_drake.control.qp_solver import OPTIMAL, DaqpSolver
+
+    solver = DaqpSolver()
+    F, terms = _toy()
+    free = solver.solve(F.reduced(terms).qp)[0]
+    floor = float(np.percentile(free, 30))  # a floor that some edges want to go under
+    F, terms = _toy(floor=floor)
+    beta, status, _ = solver.solve(F.reduced(terms).qp)
+    assert status == OPTIMAL
+    assert beta.min() == pytest.approx(floor, abs=1e-6)
+    assert np.sum(beta < floor + 1e-6) >= 2  # active
+    x, status, _ = solver.solve(F.full(terms))
+    assert status == OPTIMAL
+    np.testing.assert_allclose(x[: len(beta)], beta, atol=1e-5)
+
+
+def test_torque_limits_that_cannot_hold_the_robot_fail_the_solve():
+    from atlas_drake.control.qp_solver import OPTIMAL, DaqpSolver
+
+    F, terms = _toy(limit=1e-2, floor=0.0)
+    x, status, _ = DaqpSolver().solve(F.reduced(terms).qp)
+    assert status < OPTIMAL
+    # With room, the same QP is solved and its torques are within the limits.
+    F, terms = _toy(limit=500.0, floor=0.0)
+    rqp = F.reduced(terms)
+    beta, status, _ = DaqpSolver().solve(rqp.qp)
+    assert status == OPTIMAL
+    assert np.abs(F.outcome(rqp, beta)[1]).max() <= 500.0 + 1e-6
+
+
+def test_daqp_solver_solves_bounds_rows_and_equalities():
+    from atlas_drake.control.qp_solver import INF, OPTIMAL, DaqpSolver, Qp
+
+    solver = DaqpSolver()
+    # min 1/2 |x - (2, -1)|^2, x0 <= 1 (a bound), x0 + x1 <= 0.5 (a row): x = (1, -1).
+    qp = Qp(np.eye(2), np.array([-2.0, 1.0]), np.array([[1.0, 1.0]]),
+            lower=np.array([-INF, -INF]), upper=np.array([1.0, 0.5]))  # fmt: skip
+    x, status, iterations = solver.solve(qp)
+    assert status == OPTIMAL and iterations >= 1
+    np.testing.assert_allclose(x, [1.0, -1.0], atol=1e-9)
+    # The row as an equality x0 + x1 = 0.5, x0 <= 1 binding: x = (1, -0.5) (without the
+    # bound it would be (1.75, -1.25)).
+    eq = Qp(qp.H, qp.f, qp.A, np.array([-INF, 0.5]), np.array([1.0, 0.5]), np.array([0, 1], bool))
+    np.testing.assert_allclose(solver.solve(eq)[0], [1.0, -0.5], atol=1e-9)
+    # x0 >= 1 and x0 + x1 <= 0.5 with x1 >= 0 (a row): no x.
+    infeasible = Qp(np.eye(2), np.zeros(2), np.array([[1.0, 1.0], [0.0, 1.0]]),
+                    lower=np.array([1.0, -INF, 0.0]), upper=np.array([INF, 0.5, INF]))  # fmt: skip
+    assert solver.solve(infeasible)[1] < OPTIMAL
+
+
+class _FailingSolver:
+    """A QpSolver that never solves (the controller must hold and count)."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def solve(self, qp):
+        self.calls += 1
+        return np.zeros(qp.H.shape[0]), -1, 0
+
+
+def test_the_controller_takes_any_qp_solver_and_holds_on_its_failures(atlas):
+    config = Scenario().controller
+    dut = WholeBodyQpController(atlas.plant, atlas.model, config, atlas.q_nominal)
+    ctx = dut.CreateDefaultContext()
+    _fix(dut, ctx, _at_rest(atlas), _hold(atlas), SupportMode.DOUBLE)
+    u = dut.GetOutputPort("actuation").Eval(ctx).copy()
+    dut.solver = failing = _FailingSolver()
+    _solve(dut, ctx)
+    assert failing.calls == 1
+    d = _diag(dut.GetOutputPort("diagnostics").Eval(ctx))
+    assert d["solver"] == SOLVER_QP_FAILED and d["qp_solve_failures"] == 1
+    np.testing.assert_array_equal(dut.GetOutputPort("actuation").Eval(ctx), u)
+
+
+def test_qp_of_a_context_is_the_qp_its_solve_solved(atlas, monkeypatch):
+    from atlas_drake.control.qp_solver import DaqpSolver
+
+    calcs = []
+    calc = WholeBodyQpController._calc_contact_dynamics
+    monkeypatch.setattr(
+        WholeBodyQpController,
+        "_calc_contact_dynamics",
+        lambda self, *args: calcs.append(1) or calc(self, *args),
+    )
+    dut, ctx = _make(atlas)  # its cache entry calls the method patched
+    _fix(dut, ctx, _at_rest(atlas), _hold(atlas), SupportMode.LEFT)
+    u = dut.GetOutputPort("actuation").Eval(ctx)
+    dut.GetOutputPort("diagnostics").Eval(ctx)
+    rqp = dut.qp(ctx)
+    assert len(calcs) == 1  # one contact_dynamics for the solve, its diagnostics and qp()
+    assert rqp.qp.H.shape == (16, 16)  # one sole's edges
+    beta, status, _ = DaqpSolver().solve(rqp.qp)
+    tau = dut.formulation.outcome(rqp, beta)[1][atlas.model.v_index - 6]
+    limits = atlas.model.effort_limits * Scenario().controller.effort_limit_scale
+    np.testing.assert_array_equal(np.clip(tau, -limits, limits), u)
+    assert dut.last_solve(ctx)["failures"] == 0.0  # qp() changed nothing
