@@ -47,6 +47,18 @@ def test_a_disturbance_on_an_unknown_body_fails_at_build():
         build_station(scenario)
 
 
+def test_the_pushed_bodies_are_checked_before_any_build():
+    """check_disturbance_bodies asks the scenario's own world (the payload is a body
+    once there is one), as walk() does before its pre-training."""
+    from atlas_drake.sim.station import check_disturbance_bodies
+
+    push = "disturbances: [{time: 1.0, body: payload}]"
+    with pytest.raises(ScenarioError, match="no body named 'payload'"):
+        check_disturbance_bodies(load_scenario(data=push))
+    check_disturbance_bodies(load_scenario(data=push + "\nmodel_error: {payload_mass: 5}"))
+    check_disturbance_bodies(load_scenario(data="disturbances: [{time: 1.0, body: l_foot}]"))
+
+
 def _free_atlas_with(disturbances):
     """Atlas floating with no ground, zero torques, the pushes connected."""
     scenario = Scenario()

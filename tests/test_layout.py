@@ -27,9 +27,10 @@ RANKS = {
     "train": 7,
     "exams": 7,
     "sweep": 7,
+    "fragility": 7,
 }
 #: The top-level modules that only start a command of atlas_drake.cli.
-COMMAND_SHIMS = ("__main__", "run", "train", "exams", "sweep")
+COMMAND_SHIMS = ("__main__", "run", "train", "exams", "sweep", "fragility")
 
 
 def _layer(module: str) -> str:

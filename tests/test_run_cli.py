@@ -63,6 +63,16 @@ def test_bad_scenario_text_is_one_line_exit_2(text, fragment, tmp_path):
     assert len(lines) == 1 and fragment in lines[0], result.stderr
 
 
+def test_a_push_on_a_body_the_plant_lacks_is_one_line_exit_2(tmp_path):
+    text = "disturbances: [{time: 1.0, duration: 0.1, body: nose, force: [50, 0, 0]}]"
+    result = _run("--scenario-text", text, "--out", str(tmp_path / "r"), "--quiet")
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.strip().splitlines() == [
+        "error: disturbances[0].body: the plant has no body named 'nose'"
+    ]
+    assert not (tmp_path / "r" / "summary.json").exists()
+
+
 def test_help():
     r = _run("--help")
     assert r.returncode == 0 and "--action-map" in r.stdout and "Exit status" in r.stdout

@@ -3,6 +3,8 @@ same summary inside the sweep (on a Dask LocalCluster) as run alone."""
 
 import csv
 import json
+import subprocess
+import sys
 
 import pytest
 
@@ -11,6 +13,7 @@ from atlas_drake.sim.campaign import (
     case_id,
     case_scenario,
     load_spec,
+    outcomes,
     push_yaml,
     result_row,
     run_case,
@@ -53,6 +56,9 @@ def test_listed_cases_replace_the_product(tmp_path):
         ("base: {}", "nothing to run"),
         ("axes: {push.strength: [1]}", "unknown push axis"),
         ("axes: {random_seed: [-1]}", "random_seed must be in"),
+        ("axes: {push.impulse: [5], push.body: [nose]}", "the plant has no body named 'nose'"),
+        ("axes: {push.phase: [single]}", "a factor of atlas-drake fragility"),
+        ("axes: [random_seed]", "axes must be a mapping"),
     ],
 )
 def test_bad_specs_are_one_line_errors(tmp_path, text, fragment):
@@ -173,3 +179,65 @@ def test_the_local_cluster_runs_with_dasks_background_work_turned_down():
             assert settings(config=nanny.config) == QUIET_CLUSTER
         assert "stealing" not in cluster.scheduler.extensions
         assert cluster.scheduler.periodic_callbacks["tick"].callback_time == 1000  # [ms]
+
+
+def _sweep(*args) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "atlas_drake.sweep", *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+def test_a_sweep_whose_case_fell_or_stopped_exits_1_and_says_how_many(tmp_path):
+    """The cases' summaries are written here first: finished cases are not run again (no
+    cluster, no simulation)."""
+    spec_path = _spec(tmp_path, "cases: [{random_seed: 0}, {random_seed: 1}, {random_seed: 2}]\n")
+    spec, out = load_spec(spec_path), tmp_path / "out"
+    walked = {"fell": False, "steps_completed": 6, "steps_requested": 6, "exit_status": 0}
+    outcomes = [walked, {**walked, "fell": True, "exit_status": 3}, walked]
+    for i, (case, summary) in enumerate(zip(spec.expand(), outcomes, strict=True)):
+        (out / "cases" / case_id(i, case)).mkdir(parents=True)
+        (out / "cases" / case_id(i, case) / "summary.json").write_text(json.dumps(summary))
+    result = _sweep(str(spec_path), "--out", str(out), "--quiet")
+    assert result.returncode == 1, result.stderr
+    assert result.stderr.strip().splitlines() == [
+        "1 of 3 cases did not walk all their steps: 1 fell, 0 stopped early, 0 failed to run"
+    ]
+    stopped = {**walked, "steps_completed": 2, "exit_status": 1}
+    (out / "cases" / case_id(2, {"random_seed": 2}) / "summary.json").write_text(
+        json.dumps(stopped)
+    )
+    result = _sweep(str(spec_path), "--out", str(out), "--quiet")
+    assert result.returncode == 1 and "1 fell, 1 stopped early" in result.stderr
+    for i, case in enumerate(spec.expand()):
+        (out / "cases" / case_id(i, case) / "summary.json").write_text(json.dumps(walked))
+    result = _sweep(str(spec_path), "--out", str(out), "--quiet")
+    assert result.returncode == 0 and result.stderr == "", result.stderr
+
+
+def test_outcomes_count_each_case_once():
+    rows = [
+        result_row(0, {}, {"fell": False, "steps_completed": 1, "steps_requested": 1}),
+        result_row(1, {}, {"fell": True, "steps_completed": 0, "steps_requested": 1}),
+        result_row(2, {}, {"fell": False, "steps_completed": 0, "steps_requested": 1}),
+        result_row(3, {}, {"exit_status": 2, "error": "error: no footstep plan"}),
+    ]
+    assert outcomes(rows) == {"walked": 1, "fell": 1, "stopped": 1, "failed": 1}
+
+
+@pytest.mark.slow
+def test_a_sweep_whose_case_fails_to_run_exits_1(tmp_path):
+    """A case the run refuses after the spec loaded (a goal no footstep plan reaches:
+    found once the station is built, before any simulation) is a failed case."""
+    text = (
+        "base: {gait: {steps: 1, pretrain: false}}\n"
+        "cases: [{gait.goal: {x: 15.0, y: 0.0, yaw: 0.0}}]\n"
+    )
+    result = _sweep(str(_spec(tmp_path, text)), "--out", str(tmp_path / "out"), "--workers", "1")
+    assert result.returncode == 1, result.stderr
+    assert (
+        "1 of 1 cases did not walk all their steps: 0 fell, 0 stopped early, 1 failed to run"
+        in (result.stderr)
+    )

@@ -29,6 +29,17 @@ def phase_spans(phases: Sequence[dict], end_time: float) -> list[tuple[str, floa
     return spans
 
 
+def first_phase_middle(phases: Sequence[dict], phase: str) -> float | None:
+    """The middle [s] of the first complete span of ``phase`` (a GaitPhase name) in the
+    phase log, or None when the log has none (a span still open at the log's end does
+    not count: its end is unknown). Where the push exam and the fragility curves push
+    "mid shift" or "mid single support"."""
+    for i, record in enumerate(phases[:-1]):
+        if record["phase"] == phase:
+            return 0.5 * (float(record["t"]) + float(phases[i + 1]["t"]))
+    return None
+
+
 def step_time_split(
     phases: Sequence[dict], end_time: float, swing_duration: float
 ) -> dict[str, float]:

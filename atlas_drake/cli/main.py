@@ -17,6 +17,7 @@ COMMANDS = {
     "train": ("train_command", "the thesis' curriculum experiment (Fig. 33) and its ablation"),
     "exams": ("exams_command", "the controller's exams: stand, tracking, step, push"),
     "sweep": ("sweep_command", "a robustness campaign: one walk per case, on Dask"),
+    "fragility": ("fragility_command", "fragility curves: survival against a factor, by seeds"),
     "plots": ("plots_command", "redraw a run folder's figures"),
     "compare": ("compare_command", "compare run folders (or sweeps): table and overlays"),
     "traces": ("traces_command", "export a run's logged traces (CSV)"),

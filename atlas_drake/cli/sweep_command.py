@@ -7,13 +7,17 @@ a LocalCluster of N worker processes (default: one per core), or on an existing 
 (--scheduler tcp://HOST:8786), and writes DIR/cases/<case>/ (a run folder each),
 DIR/results.csv, DIR/results.json and the figures. A rerun skips the cases already
 finished (atlas_drake.sim.dask_runner.run_sweep).
+
+Exit status: 0 when every case walked all its steps; 1 when a case fell, stopped early
+or failed to run (how many of each on stderr); 2 for bad input (one line); 130 when
+interrupted.
 """
 
 import sys
 from pathlib import Path
 
 from atlas_drake.cli import OneLineParser, add_figure_options
-from atlas_drake.sim.campaign import SweepError, load_spec
+from atlas_drake.sim.campaign import SweepError, load_spec, outcomes
 
 
 def main(argv=None, prog: str = "atlas-drake sweep") -> int:
@@ -51,6 +55,14 @@ def main(argv=None, prog: str = "atlas-drake sweep") -> int:
     except KeyboardInterrupt:
         print("interrupted: finished cases are kept; a rerun goes on", file=sys.stderr)
         return 130
-    ok = sum(r["success"] for r in rows)
-    print(f"{ok}/{len(rows)} cases walked all their steps; results: {results}")
+    counts = outcomes(rows)
+    print(f"{counts['walked']}/{len(rows)} cases walked all their steps; results: {results}")
+    short = len(rows) - counts["walked"]
+    if short:
+        print(
+            f"{short} of {len(rows)} cases did not walk all their steps: {counts['fell']} "
+            f"fell, {counts['stopped']} stopped early, {counts['failed']} failed to run",
+            file=sys.stderr,
+        )
+        return 1
     return 0

@@ -15,7 +15,14 @@ A spec (YAML)::
 
 An axis is a scenario field's dotted path (typed through the scenario schema, like
 ``--set``), or one of ``push.impulse`` [N s], ``push.direction`` [deg, 0 = forward,
-90 = left], ``push.time`` [s], ``push.duration`` [s], ``push.body``, which make a push.
+90 = left], ``push.time`` [s], ``push.duration`` [s], ``push.body``, which make a push,
+or one of ``DERIVED_AXES``, which set several fields at once: ``friction`` [-] (the
+ground's static and dynamic friction), ``control_period`` [s] (the whole-body QP's
+solve period and the sensing period together, as validation requires), ``mass_scale``
+[-] (every link group's mass factor of the model error), ``payload_height`` [m] (the
+payload's offset straight above the upper torso's origin). ``push.phase`` (a walk phase
+of ``PUSH_PHASES`` instead of a time) needs the undisturbed walk's phase times: the
+fragility curves' factor (``sim.fragility_sweep``), not a sweep's.
 
 Each case is a run folder ``cases/<case id>/`` holding its ``scenario.yaml`` (the whole
 scenario: ``python -m atlas_drake.run --scenario`` reruns it alone) and what a walk
@@ -33,6 +40,7 @@ from pathlib import Path
 
 import yaml
 
+from atlas_drake.robot.joints import LINK_GROUPS
 from atlas_drake.sim.scenario import (
     Scenario,
     ScenarioError,
@@ -60,6 +68,29 @@ RESULT_FIELDS = (
 )
 PUSH_AXES = ("push.impulse", "push.direction", "push.time", "push.duration", "push.body")
 PUSH_DEFAULTS = {"impulse": 0.0, "direction": 0.0, "time": 1.0, "duration": 0.1, "body": "utorso"}
+#: A push's phase -> the GaitPhase (name) whose first span's middle, in the undisturbed
+#: walk of the same scenario and seed, is the push's time: standing still before the
+#: first shift (SETTLE), the double-support weight shift, single support (the swing).
+PUSH_PHASES = {"standing": "SETTLE", "shift": "SHIFT", "single": "SWING"}
+
+
+def _derived(fields: tuple, unit: str):
+    def assignments(value) -> list[str]:
+        return [f"{name}={_yaml_value(value)}" for name in fields]
+
+    assignments.__doc__ = f"{', '.join(fields)} [{unit}] together"
+    return assignments
+
+
+#: Axes that are no one scenario field: name -> value -> ``--set`` assignments.
+DERIVED_AXES = {
+    "friction": _derived(("ground_static_friction", "ground_dynamic_friction"), "-"),
+    "control_period": _derived(
+        ("controller.whole_body_qp.solve_period", "sensors.period"), "s"
+    ),  # the QP solves each fresh estimate: its period is a multiple of the sensing's
+    "mass_scale": _derived(tuple(f"model_error.mass_scale.{g}" for g in LINK_GROUPS), "-"),
+    "payload_height": lambda value: [f"model_error.payload_offset=[0, 0, {_yaml_value(value)}]"],
+}
 
 
 class SweepError(ValueError):
@@ -87,22 +118,33 @@ class Spec:
         ]
 
 
-def load_spec(path: str | Path) -> Spec:
-    """Reads and checks a spec; SweepError (one line) when it cannot run."""
+def read_spec(path: str | Path, keys: tuple, what: str = "sweep") -> dict:
+    """A spec file's mapping, its keys among ``keys``; SweepError (one line) for a
+    missing file, bad YAML, another shape or an unknown key."""
     path = Path(path)
     if not path.is_file():
-        raise SweepError(f"sweep spec not found: {path}")
+        raise SweepError(f"{what} spec not found: {path}")
     try:
         data = yaml.safe_load(path.read_text()) or {}
     except yaml.YAMLError as e:
         raise SweepError(f"{path}: bad YAML: {' '.join(str(e).split())}") from None
     if not isinstance(data, dict):
-        raise SweepError(f"{path}: a spec is a mapping with base, axes and/or cases")
-    unknown = set(data) - {"base", "axes", "cases", "plots", "replay"}
+        raise SweepError(f"{path}: a {what} spec is a mapping of {', '.join(keys)}")
+    unknown = set(data) - set(keys)
     if unknown:
-        raise SweepError(
-            f"{path}: unknown keys {sorted(unknown)} (base, axes, cases, plots, replay)"
-        )
+        raise SweepError(f"{path}: unknown keys {sorted(map(str, unknown))} ({', '.join(keys)})")
+    for key in ("base", "axes"):
+        if not isinstance(data.get(key) or {}, dict):
+            raise SweepError(f"{path}: {key} must be a mapping (see the spec's format)")
+    for name, values in (data.get("axes") or {}).items():
+        if not isinstance(values, list) or not values:
+            raise SweepError(f"{path}: axis {name!r} needs a non-empty list of values")
+    return data
+
+
+def load_spec(path: str | Path) -> Spec:
+    """Reads and checks a spec; SweepError (one line) when it cannot run."""
+    data = read_spec(path, ("base", "axes", "cases", "plots", "replay"))
     spec = Spec(
         base=data.get("base") or {},
         axes=data.get("axes") or {},
@@ -110,23 +152,34 @@ def load_spec(path: str | Path) -> Spec:
         plots=bool(data.get("plots", False)),
         replay=bool(data.get("replay", False)),
     )
-    for name, values in spec.axes.items():
-        if not isinstance(values, list) or not values:
-            raise SweepError(f"{path}: axis {name!r} needs a non-empty list of values")
     if not spec.axes and not spec.cases:
         raise SweepError(f"{path}: no axes and no cases: nothing to run")
     for case in spec.expand():  # every case must make a valid scenario before any runs
-        try:
-            case_scenario(spec, case)
-        except ScenarioError as e:
-            raise SweepError(f"{path}: case {case}: {e}") from None
+        checked_scenario(path, spec, case)
     return spec
+
+
+def checked_scenario(path, spec: Spec, case: dict) -> Scenario:
+    """The scenario of a case (``case_scenario``), its pushes' bodies checked against the
+    simulated plant's; SweepError (one line, naming the case) when it cannot run."""
+    try:
+        scenario = case_scenario(spec, case)
+        if scenario.disturbances:
+            from atlas_drake.sim.station import check_disturbance_bodies  # Drake's plant
+
+            check_disturbance_bodies(scenario)
+    except ScenarioError as e:
+        raise SweepError(f"{path}: case {case}: {e}") from None
+    return scenario
 
 
 def push_yaml(values: dict) -> str:
     """YAML of the ``disturbances`` of a push case: a horizontal force of magnitude
     impulse / duration [N] on the body, direction [deg] from +x toward +y, at ``time``."""
     push = {**PUSH_DEFAULTS, **values}
+    for name in ("impulse", "direction", "time", "duration"):
+        if isinstance(push[name], bool) or not isinstance(push[name], (int, float)):
+            raise ScenarioError(f"push.{name} must be a number, got {push[name]!r}")
     if float(push["impulse"]) == 0.0:
         return "disturbances: []"
     angle = math.radians(float(push["direction"]))
@@ -142,11 +195,21 @@ def push_yaml(values: dict) -> str:
 
 def case_scenario(spec: Spec, case: dict) -> Scenario:
     """The scenario of a case: defaults, the spec's base, then the case's values."""
-    pushes = {k.split(".", 1)[1]: v for k, v in case.items() if k in PUSH_AXES}
-    other = [f"{k}={_yaml_value(v)}" for k, v in case.items() if k not in PUSH_AXES]
     for key in case:
+        if key == "push.phase":
+            raise ScenarioError(
+                "push.phase needs the undisturbed walk's phase times: a factor of "
+                "atlas-drake fragility; a sweep sets push.time"
+            )
         if key.startswith("push.") and key not in PUSH_AXES:
             raise ScenarioError(f"unknown push axis {key!r} (one of {PUSH_AXES})")
+    pushes = {k.split(".", 1)[1]: v for k, v in case.items() if k in PUSH_AXES}
+    other = []
+    for k, v in case.items():
+        if k in DERIVED_AXES:
+            other.extend(DERIVED_AXES[k](v))
+        elif k not in PUSH_AXES:
+            other.append(f"{k}={_yaml_value(v)}")
     texts = [yaml.safe_dump(spec.base, default_flow_style=True)] if spec.base else []
     if pushes:
         texts.append(push_yaml(pushes))
@@ -228,16 +291,41 @@ def write_results(rows: list[dict], out: Path) -> tuple[Path, Path]:
     return out / "results.json", out / "results.csv"
 
 
+def prepare_case(
+    cases_dir: Path, index: int, case: dict, scenario: Scenario
+) -> tuple[int, dict, Path, str]:
+    """(index, case, folder, scenario YAML) of a case, its folder ``cases_dir``/<case id>
+    made and its scenario.yaml written."""
+    folder = Path(cases_dir) / case_id(index, case)
+    folder.mkdir(parents=True, exist_ok=True)
+    text = dump_scenario(scenario)
+    (folder / "scenario.yaml").write_text(text)
+    return index, case, folder, text
+
+
 def prepare_cases(spec: Spec, out: Path) -> list[tuple[int, dict, Path, str]]:
     """(index, case, folder, scenario YAML) of every case; writes each scenario.yaml."""
-    prepared = []
-    for i, case in enumerate(spec.expand()):
-        folder = Path(out) / "cases" / case_id(i, case)
-        folder.mkdir(parents=True, exist_ok=True)
-        text = dump_scenario(case_scenario(spec, case))
-        (folder / "scenario.yaml").write_text(text)
-        prepared.append((i, case, folder, text))
-    return prepared
+    return [
+        prepare_case(Path(out) / "cases", i, case, case_scenario(spec, case))
+        for i, case in enumerate(spec.expand())
+    ]
+
+
+def outcomes(rows: list[dict]) -> dict:
+    """How many cases walked all their steps (``walked``), ``fell``, stopped early
+    without a fall (``stopped``: a missed touch-down, a timeout, an error inside the
+    simulation), or ``failed`` to run (no summary: a crash, bad input, a lost worker)."""
+    counts = dict.fromkeys(("walked", "fell", "stopped", "failed"), 0)
+    for row in rows:
+        if row.get("error") is not None:
+            counts["failed"] += 1
+        elif row.get("success"):
+            counts["walked"] += 1
+        elif row.get("fell"):
+            counts["fell"] += 1
+        else:
+            counts["stopped"] += 1
+    return counts
 
 
 def finished_summary(folder: Path) -> dict | None:

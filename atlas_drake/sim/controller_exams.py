@@ -19,6 +19,7 @@ import numpy as np
 from pydrake.systems.analysis import SimulatorStatus
 from pydrake.systems.framework import EventStatus
 
+from atlas_drake.analysis.gait_timing import first_phase_middle
 from atlas_drake.control.wrench import DIAGNOSTIC_NAMES
 from atlas_drake.kinematics.motion import Sinusoid
 from atlas_drake.planning.agents import make_agents
@@ -29,6 +30,7 @@ from atlas_drake.robot.contact import SIDES, SupportMode, other_side
 from atlas_drake.robot.joints import gain_group_indices
 from atlas_drake.safety.polygon import signed_distance
 from atlas_drake.safety.system import fall_monitor, support_polygon_of
+from atlas_drake.sim.campaign import PUSH_PHASES
 from atlas_drake.sim.disturbances import Disturbance
 from atlas_drake.sim.scenario import Scenario, dump_scenario, load_scenario
 from atlas_drake.sim.station import Station, build_station, make_simulator
@@ -276,16 +278,11 @@ def _walk_moments(yaml_text: str) -> dict:
         if status.reason() != SimulatorStatus.ReturnReason.kReachedBoundaryTime:
             break
 
-    def middle(phase: str) -> float | None:
-        for i, e in enumerate(log[:-1]):
-            if e["phase"] == phase:
-                return 0.5 * (e["t"] + log[i + 1]["t"])
-        return None
-
     end = simulator.get_context().get_time()
     out = {}
-    for moment, phase in (("shift", GaitPhase.SHIFT.name), ("single", GaitPhase.SWING.name)):
-        t = middle(phase)
+    for moment in ("shift", "single"):  # the middle of the first SHIFT, SWING
+        phase = PUSH_PHASES[moment]
+        t = first_phase_middle(log, phase)
         out[moment] = t if t is not None else (
             f"the undisturbed walk has no complete {phase} phase (it ended at {end:.2f} s: "
             f"{status.message() or 'no stop, none by then'})"

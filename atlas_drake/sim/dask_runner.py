@@ -4,7 +4,8 @@
 or listed cases, over a base scenario) on a LocalCluster of worker processes (default:
 one per core) or on an existing cluster (a scheduler address), and writes
 ``OUT/cases/<case>/`` (a run folder each), ``OUT/results.csv``, ``OUT/results.json`` and
-the figures. A rerun skips the cases already finished.
+the figures. A rerun skips the cases already finished. ``run_prepared`` (prepared cases
+on a ``CaseClient``) is the part the fragility curves (``sim.fragility_sweep``) share.
 """
 
 import copy
@@ -26,10 +27,10 @@ from atlas_drake.sim.campaign import (
 
 
 def _progress(
-    done: int, total: int, failures: int, start: float, quiet: bool, skipped: int = 0
+    done: int, total: int, tally: str, start: float, quiet: bool, skipped: int = 0
 ) -> None:
-    """The progress line; the time left from the cases this run finished (not the
-    ``skipped`` ones a previous run did)."""
+    """The progress line (``tally``: e.g. "2 failed"); the time left from the cases this
+    run finished (not the ``skipped`` ones a previous run did)."""
     if quiet:
         return
     elapsed = time.perf_counter() - start
@@ -37,7 +38,7 @@ def _progress(
     left = f"{elapsed / ran * (total - done):5.0f} s" if ran > 0 else "    ?"
     frac = done / max(total, 1)
     bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
-    line = f"[{bar}] {done}/{total} cases, {failures} failed, {elapsed:5.0f} s, left {left}"
+    line = f"[{bar}] {done}/{total} cases, {tally}, {elapsed:5.0f} s, left {left}"
     if sys.stderr.isatty():
         print("\r" + line, end="" if done < total else "\n", file=sys.stderr, flush=True)
     else:
@@ -101,11 +102,65 @@ def local_cluster(n: int):
         )
 
 
-def run_cases(spec, out: Path, workers: int | None, scheduler: str | None, quiet: bool):
-    """Runs the unfinished cases; returns the rows of every case, in case order."""
-    from distributed import Client, as_completed
+class CaseClient:
+    """The Dask client of a run, opened at its first use (a rerun whose cases are all
+    finished starts no cluster) and closed with the run (``with CaseClient(...)``): on
+    ``scheduler`` (an address) or a LocalCluster of ``workers`` processes (default: one
+    per core, ``local_cluster``)."""
 
-    prepared = prepare_cases(spec, out)
+    def __init__(self, workers: int | None = None, scheduler: str | None = None):
+        self.workers, self.scheduler = workers, scheduler
+        self._client, self._cluster = None, None
+
+    def get(self):
+        """The client, opened now if it is not yet."""
+        from distributed import Client
+
+        if self._client is None:
+            if self.scheduler:
+                self._client = Client(self.scheduler)
+            else:
+                n = self.workers or os.cpu_count() or 1
+                self._cluster = local_cluster(n)
+                self._client = Client(self._cluster)
+                self._client.wait_for_workers(n)
+        return self._client
+
+    def close(self) -> None:
+        if self._client is not None:
+            self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+        self._client, self._cluster = None, None
+
+    def __enter__(self) -> "CaseClient":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def _failed_tally(rows) -> str:
+    return f"{sum(not r['success'] for r in rows)} failed"
+
+
+def run_prepared(
+    prepared: list,
+    client: CaseClient,
+    quiet: bool,
+    *,
+    plots: bool = False,
+    replay: bool = False,
+    row=result_row,
+    tally=_failed_tally,
+) -> list[dict]:
+    """Runs the unfinished ones of ``prepared`` cases ((index, case, folder, scenario
+    YAML), ``campaign.prepare_cases``) on ``client``, one ``campaign.run_case`` task a
+    case; returns ``row(index, case, summary)`` of every case (a finished one's from its
+    folder), in case order. ``tally(rows)`` is the progress line's count (e.g. "2
+    failed")."""
+    from distributed import as_completed
+
     rows = {}
     todo = []
     for index, case, folder, text in prepared:
@@ -113,52 +168,45 @@ def run_cases(spec, out: Path, workers: int | None, scheduler: str | None, quiet
         if summary is None:
             todo.append((index, case, folder, text))
         else:
-            rows[index] = result_row(index, case, summary)
+            rows[index] = row(index, case, summary)
     start = time.perf_counter()
-    failures = sum(not r["success"] for r in rows.values())
     skipped = len(rows)
-    _progress(len(rows), len(prepared), failures, start, quiet, skipped)
-    if todo:
-        if scheduler:
-            client, cluster = Client(scheduler), None
-        else:
-            n = workers or os.cpu_count() or 1
-            cluster = local_cluster(n)
-            client = Client(cluster)
-            client.wait_for_workers(n)
-        try:
-            # As many cases in flight as the cluster has threads (counted again as each
-            # case ends: workers that join later get cases too), the next one submitted
-            # as one finishes. Submitted all at once, the scheduler gave 23 of 25
-            # minute-long cases to one of two workers and never moved them (it cannot
-            # know a task's length before one has run).
-            queue = iter(todo)
-            futures = {}
-            running = as_completed()
+    _progress(len(rows), len(prepared), tally(rows.values()), start, quiet, skipped)
+    if not todo:
+        return [rows[i] for i in sorted(rows)]
+    dask = client.get()
+    # As many cases in flight as the cluster has threads (counted again as each case
+    # ends: workers that join later get cases too), the next one submitted as one
+    # finishes. Submitted all at once, the scheduler gave 23 of 25 minute-long cases to
+    # one of two workers and never moved them (it cannot know a task's length before
+    # one has run).
+    queue = iter(todo)
+    futures = {}
+    running = as_completed()
 
-            def fill():
-                slots = max(sum(client.nthreads().values()), 1)
-                for index, case, folder, text in itertools.islice(
-                    queue, max(slots - len(futures), 0)
-                ):
-                    future = client.submit(
-                        run_case, str(folder), text, spec.plots, spec.replay, key=folder.name
-                    )
-                    futures[future] = (index, case)
-                    running.add(future)
+    def fill():
+        slots = max(sum(dask.nthreads().values()), 1)
+        for index, case, folder, text in itertools.islice(queue, max(slots - len(futures), 0)):
+            key = f"{folder.parent.name}-{folder.name}"  # cases-000_..., reference-000_...
+            future = dask.submit(run_case, str(folder), text, plots, replay, key=key)
+            futures[future] = (index, case)
+            running.add(future)
 
-            fill()
-            for future in running:
-                index, case = futures.pop(future)
-                rows[index] = result_row(index, case, _case_summary(future))
-                failures += not rows[index]["success"]
-                _progress(len(rows), len(prepared), failures, start, quiet, skipped)
-                fill()
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+    fill()
+    for future in running:
+        index, case = futures.pop(future)
+        rows[index] = row(index, case, _case_summary(future))
+        _progress(len(rows), len(prepared), tally(rows.values()), start, quiet, skipped)
+        fill()
     return [rows[i] for i in sorted(rows)]
+
+
+def run_cases(spec, out: Path, workers: int | None, scheduler: str | None, quiet: bool):
+    """Runs the unfinished cases; returns the rows of every case, in case order."""
+    with CaseClient(workers, scheduler) as client:
+        return run_prepared(
+            prepare_cases(spec, out), client, quiet, plots=spec.plots, replay=spec.replay
+        )
 
 
 def run_sweep(

@@ -93,6 +93,38 @@ def make_controller(
     return ComputedTorqueController(plant, model, config, q_nominal)
 
 
+def _add_world(plant: MultibodyPlant, scenario: Scenario, with_ground: bool = True) -> AtlasModel:
+    """The simulated world in ``plant`` (before Finalize): Atlas with the scenario's mass
+    error on the ground of its friction (``with_ground``), and the payload when there is
+    one."""
+    error = scenario.model_error
+    model = add_atlas(
+        plant,
+        scenario.model_url,
+        scenario.ground_static_friction,
+        scenario.ground_dynamic_friction,
+        with_ground=with_ground,
+        mass_scale=error.mass_scale,
+    )
+    if error.payload_mass > 0.0:
+        add_payload(plant, model, error.payload_mass, error.payload_offset)
+    return model
+
+
+def check_disturbance_bodies(scenario: Scenario) -> None:
+    """ScenarioError (one line) when a disturbance pushes a body the simulated plant does
+    not have, found before anything is simulated (or pre-trained): the plant of the
+    scenario's world is built on its own (no geometry: a few milliseconds) and asked."""
+    if not scenario.disturbances:
+        return
+    plant = MultibodyPlant(scenario.plant_config.time_step)
+    _add_world(plant, scenario, with_ground=False)  # the ground is geometry, no body
+    plant.Finalize()
+    message = check_bodies(plant, scenario.disturbances)
+    if message is not None:
+        raise ScenarioError(message)
+
+
 def build_station(
     scenario: Scenario,
     targets: TargetFactory | None = None,
@@ -104,15 +136,7 @@ def build_station(
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
     plant.set_name("plant")
     error = scenario.model_error
-    model = add_atlas(
-        plant,
-        scenario.model_url,
-        scenario.ground_static_friction,
-        scenario.ground_dynamic_friction,
-        mass_scale=error.mass_scale,
-    )
-    if error.payload_mass > 0.0:
-        add_payload(plant, model, error.payload_mass, error.payload_offset)
+    model = _add_world(plant, scenario)
     plant.Finalize()
     model.finalize(plant)
     # The robot's own model: the same plant when the world is the model, else a plant of

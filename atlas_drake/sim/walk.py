@@ -32,8 +32,13 @@ from atlas_drake.planning.plan import AGENT_NAMES, PLANNER_STATUS_NAMES, GaitPha
 from atlas_drake.robot.contact import SOLE
 from atlas_drake.safety.status import SAFETY_STATUS_NAMES
 from atlas_drake.safety.system import fall_monitor
-from atlas_drake.sim.scenario import Scenario, dump_scenario
-from atlas_drake.sim.station import Station, build_station, make_simulator
+from atlas_drake.sim.scenario import Scenario, ScenarioError, dump_scenario
+from atlas_drake.sim.station import (
+    Station,
+    build_station,
+    check_disturbance_bodies,
+    make_simulator,
+)
 from atlas_drake.sim.walk_diagram import walk_targets
 
 #: After the planner reaches STAND the simulation goes on this long [s].
@@ -66,7 +71,13 @@ def walk(
     figure_format: str = "png",
     dpi: int = 110,
 ) -> WalkResult:
-    """Runs the walk and writes the run folder (module docstring)."""
+    """Runs the walk and writes the run folder (module docstring). Raises WalkError
+    (one line) for bad input found before the simulation: a push on a body the plant
+    lacks, an unreadable weights file, a goal no footstep plan reaches."""
+    try:
+        check_disturbance_bodies(scenario)  # before the pre-training's seconds
+    except ScenarioError as e:
+        raise WalkError(str(e)) from None
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     seeds = np.random.SeedSequence(scenario.random_seed)
@@ -330,16 +341,28 @@ def summarize(trace, scenario, wall, pretrain_wall, station, plan, context) -> d
         "vetoed_actions": int(vetoes[-1]),
         "penalized_actions": int(trace.column("planner_status", "penalties")[1][-1]),
         "max_joint_tracking_error_deg": float(errors.max()),
+        "max_com_error_m": max_com_error(trace),
         "rms_joint_tracking_error_deg": float(math.sqrt(np.mean(errors**2))),
         "controller_tick_us_median": float(np.median(ticks)) if ticks else None,
         "controller_feasible_fraction": float(trace.column("diagnostics", "feasible")[1].mean()),
         **estimate_figures(trace),
+        "phases": [{"t": e["t"], "phase": e["phase"]} for e in plan.phase_log],
         "agents": episodes,
         "action_map": scenario.gait.action_map,
         "controller": scenario.controller.mode,
         "seed": scenario.random_seed,
         "scenario": scenario_dict(scenario),
     }
+
+
+def max_com_error(trace) -> float | None:
+    """The largest |p_WCm_d - p_WCm| [m] the whole-body QP reported over the walk (its
+    ``com_error`` diagnostic: the CoM task's reference against the estimated CoM; the
+    push exam's peak CoM error); None for a controller that does not report it."""
+    if "com_error" not in trace.signals["diagnostics"].names:
+        return None
+    _, error = trace.column("diagnostics", "com_error")
+    return float(np.nanmax(error)) if len(error) else None
 
 
 def estimate_figures(trace) -> dict:
