@@ -99,3 +99,31 @@ def test_touchdown_threshold_is_five_sigma_of_the_force_noise_or_the_configured_
     assert touched_down(7.5, touchdown_threshold(5.0, 1.5), lowering=True)
     assert not touched_down(7.4, touchdown_threshold(5.0, 1.5), lowering=True)
     assert not touched_down(100.0, 5.0, lowering=False)
+
+
+def test_a_no_witness_system_updates_and_has_no_witness_functions():
+    """robot.systems.NoWitnessLeafSystem: pydrake finds a C++ method under the name it
+    looks up after each unrestricted update (so it asks Python nothing), and a system of it
+    updates like any LeafSystem."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import EventStatus, LeafSystem
+
+    from atlas_drake.robot.systems import NoWitnessLeafSystem
+
+    class Counter(NoWitnessLeafSystem):
+        def __init__(self):
+            super().__init__()
+            self.DeclareDiscreteState(1)
+            self.DeclarePeriodicUnrestrictedUpdateEvent(0.01, 0.0, self._count)
+
+        def _count(self, context, state):
+            x = context.get_discrete_state(0).get_value()
+            state.get_mutable_discrete_state(0).SetFromVector(x + 1.0)
+            return EventStatus.Succeeded()
+
+    assert Counter.DoGetWitnessFunctions is LeafSystem.GetWitnessFunctions
+    dut = Counter()
+    simulator = Simulator(dut)
+    simulator.AdvanceTo(0.095)  # updates at 0, 0.01, ..., 0.09
+    assert simulator.get_context().get_discrete_state(0).get_value()[0] == 10.0
+    assert dut.GetWitnessFunctions(simulator.get_context()) == []

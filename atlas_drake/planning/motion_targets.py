@@ -1,12 +1,12 @@
 """MotionTargets: a fixed motion and support mode as the controller's target source."""
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 
 from atlas_drake.robot.contact import SupportMode
+from atlas_drake.robot.systems import NoWitnessLeafSystem
 
 
-class MotionTargets(LeafSystem):
+class MotionTargets(NoWitnessLeafSystem):
     """Outputs a motion (``kinematics.motion``) evaluated at the context time.
 
     (Not Drake's TrajectorySource: the controller takes the state and the acceleration

@@ -20,7 +20,7 @@ import numpy as np
 from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus
 
 from atlas_drake.kinematics.posture import PostureError, PostureSolver
 from atlas_drake.planning.action_maps import make_action_map
@@ -32,6 +32,7 @@ from atlas_drake.planning.plan import PLANNER_STATUS_NAMES, GaitPhase, Plan
 from atlas_drake.planning.robot_view import RobotView
 from atlas_drake.robot.cycle import PLANNING, event_offset
 from atlas_drake.robot.model import AtlasModel
+from atlas_drake.robot.systems import NoWitnessLeafSystem
 from atlas_drake.safety.config import SafetyConfig
 from atlas_drake.safety.status import SAFETY_STATUS_NAMES
 from atlas_drake.safety.system import SafetyStatus
@@ -102,7 +103,7 @@ def _copy_agent(agent, memo):
     return new
 
 
-class GaitPlanner(LeafSystem):
+class GaitPlanner(NoWitnessLeafSystem):
     """The gait cycle and the three learning agents (see the module docstring).
 
     Input ports:

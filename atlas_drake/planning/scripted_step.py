@@ -18,7 +18,7 @@ from enum import IntEnum
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus
 
 from atlas_drake.kinematics.motion import Hold, JointPath, PostureShift
 from atlas_drake.kinematics.posture import PostureSolver, PostureTasks, sole_poses, swing_joint_path
@@ -26,6 +26,7 @@ from atlas_drake.planning.config import LoadTransferConfig
 from atlas_drake.robot.contact import SupportMode, other_side, single_support, touched_down
 from atlas_drake.robot.cycle import PLANNING, event_offset
 from atlas_drake.robot.model import AtlasModel, foot_normal_forces
+from atlas_drake.robot.systems import NoWitnessLeafSystem
 
 
 class StepPhase(IntEnum):
@@ -50,7 +51,7 @@ class _StepState:
         self.swing_force = 0.0  # swing-foot normal force at the last update [N]
 
 
-class ScriptedStep(LeafSystem):
+class ScriptedStep(NoWitnessLeafSystem):
     """One scripted step (see the module docstring).
 
     Input ports: ``estimated_state`` (73, plant state), ``contact_results``

@@ -15,11 +15,12 @@ from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus
 
 from atlas_drake.robot.contact import SIDES, left_load_share, normalize_mode, stance_sides
 from atlas_drake.robot.cycle import PLANNING, event_offset
 from atlas_drake.robot.model import AtlasModel, level_anchor
+from atlas_drake.robot.systems import NoWitnessLeafSystem
 from atlas_drake.safety.config import SafetyConfig
 from atlas_drake.safety.falls import body_touches, fall_message, fall_reason, non_foot_geometry_ids
 from atlas_drake.safety.polygon import (
@@ -45,7 +46,7 @@ def support_polygon_of(plant: MultibodyPlant, plant_context, model: AtlasModel, 
     )
 
 
-class SupportPolygonSafety(LeafSystem):
+class SupportPolygonSafety(NoWitnessLeafSystem):
     """Vetoes joint targets whose predicted CoM leaves the support polygon; detects falls.
 
     Input ports:
@@ -216,20 +217,25 @@ class SupportPolygonSafety(LeafSystem):
                 pelvis_z, margin, lambda: self._body_touches(context), self._config
             )
 
-        status = SafetyStatus.Zero()
-        status.com_x, status.com_y = com[0], com[1]
-        status.predicted_com_x, status.predicted_com_y = predicted[0], predicted[1]
-        status.margin, status.predicted_margin = margin, predicted_margin
-        status.vetoed = 0.0 if approve else 1.0
-        status.in_penalty = 1.0 if margin < band else 0.0
-        status.fallen = 0.0 if reason == FallReason.NONE else 1.0
-        status.fall_reason = float(reason)
-        status.pelvis_z = pelvis_z
-        status.polygon_vertices = float(len(pts))
-        status.support_mode = float(mode)
-        status.penalty_dx, status.penalty_dy = band_direction(margin, qx, qy, com[0], com[1], band)
-        status.veto_count = old.veto_count + status.vetoed
-        discrete_state.get_mutable_vector(self._status_index).SetFromVector(status[:])
+        vetoed = 0.0 if approve else 1.0
+        status = [  # in SAFETY_STATUS_NAMES order (a list: cheaper than namedview writes)
+            com[0],
+            com[1],
+            predicted[0],
+            predicted[1],
+            margin,
+            predicted_margin,
+            vetoed,
+            1.0 if margin < band else 0.0,  # in_penalty
+            0.0 if reason == FallReason.NONE else 1.0,  # fallen
+            float(reason),
+            pelvis_z,
+            float(len(pts)),  # polygon_vertices
+            float(mode),
+            *band_direction(margin, qx, qy, com[0], com[1], band),  # penalty_dx, _dy
+            old.veto_count + vetoed,
+        ]
+        discrete_state.get_mutable_vector(self._status_index).SetFromVector(status)
         return EventStatus.Succeeded()
 
     def _measure(self, x: np.ndarray, stance) -> tuple:
@@ -289,13 +295,15 @@ def fall_monitor(diagram, safety):
     and the loggers keep the traces up to that instant.
     """
     index = safety.status_index
+    # The Simulator calls a monitor at every step: read the one entry, no named view.
+    fallen = SAFETY_STATUS_NAMES.index("fallen")
 
     def monitor(root_context):
-        context = safety.GetMyContextFromRoot(root_context)
-        status = SafetyStatus(context.get_discrete_state(index).get_value())
-        if status.fallen > 0.5:
+        status = safety.GetMyContextFromRoot(root_context).get_discrete_state(index).get_value()
+        if status[fallen] > 0.5:
+            reason = int(SafetyStatus(status).fall_reason)
             return EventStatus.ReachedTermination(
-                diagram, f"fell: {fall_message(int(status.fall_reason), safety.config)}"
+                diagram, f"fell: {fall_message(reason, safety.config)}"
             )
         return EventStatus.DidNothing()
 

@@ -28,11 +28,12 @@ import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus
 
 from atlas_drake.robot.contact import SIDES
 from atlas_drake.robot.cycle import SENSING, event_offset
 from atlas_drake.robot.model import AtlasModel
+from atlas_drake.robot.systems import NoWitnessLeafSystem
 from atlas_drake.sensing.config import SensorsConfig
 from atlas_drake.sensing.sensors import GRAVITY_W
 
@@ -49,7 +50,7 @@ _ANCHORS = {"left": _ANCHOR_L, "right": _ANCHOR_R}
 STATE_SIZE = 44
 
 
-class StateEstimator(LeafSystem):
+class StateEstimator(NoWitnessLeafSystem):
     """Pelvis pose and velocity by leg odometry and the IMU; joints by the encoders.
 
     Input ports: ``joint_positions`` (30) [rad], ``joint_velocities`` (30) [rad/s] (both

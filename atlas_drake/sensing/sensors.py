@@ -21,17 +21,14 @@ from pydrake.common import RandomDistribution
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
-from pydrake.systems.framework import (
-    DiagramBuilder,
-    EventStatus,
-    LeafSystem,
-)
+from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import RandomSource
 from pydrake.systems.sensors import Accelerometer, Gyroscope
 
 from atlas_drake.robot.contact import SIDES
 from atlas_drake.robot.cycle import SENSING, event_offset
 from atlas_drake.robot.model import AtlasModel
+from atlas_drake.robot.systems import NoWitnessLeafSystem
 from atlas_drake.sensing.config import SensorsConfig
 
 #: The noise vector's blocks: name -> size, in order.
@@ -119,7 +116,7 @@ class AnkleForceTorque:
         return -(self._K @ F_CJc_Jc.get_coeffs() + self._L @ g_F)
 
 
-class Instruments(LeafSystem):
+class Instruments(NoWitnessLeafSystem):
     """What the robot reads: the true signals with noise (see the module docstring).
 
     Input ports:
@@ -286,7 +283,7 @@ def _attitude_reading(q_WP: list, error: list) -> np.ndarray:
     return np.array([w / n, x / n, y / n, z / n])
 
 
-class TrueFootForces(LeafSystem):
+class TrueFootForces(NoWitnessLeafSystem):
     """The ground's normal force on each foot from the contact results, exactly.
 
     Input ``contact_results`` (ContactResults); output ``foot_normal_forces`` (2: left,

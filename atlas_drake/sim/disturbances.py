@@ -22,8 +22,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce_, MultibodyPlant
-from pydrake.systems.framework import LeafSystem
 
+from atlas_drake.robot.systems import NoWitnessLeafSystem
 from atlas_drake.validation import Range, check, check_ranges, check_value, positive
 
 #: The plant's port type: a list of ExternallyAppliedSpatialForce (double).
@@ -72,7 +72,7 @@ def check_bodies(plant: MultibodyPlant, disturbances: list) -> str | None:
     return None
 
 
-class DisturbanceSource(LeafSystem):
+class DisturbanceSource(NoWitnessLeafSystem):
     """The scenario's pushes as the plant's externally applied spatial forces.
 
     Output ports (no inputs; a function of the context time only):
