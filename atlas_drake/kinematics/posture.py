@@ -30,6 +30,9 @@ from atlas_drake.robot.contact import SIDES, other_side
 from atlas_drake.robot.model import AtlasModel, com_position
 from atlas_drake.validation import Range, check_ranges, positive
 
+#: A frame's origin in its own frame: the point whose Jacobian the tasks take [m].
+_ORIGIN = np.zeros(3)
+
 
 class PostureError(RuntimeError):
     """No posture meets the tasks within tolerance and joint limits."""
@@ -64,13 +67,19 @@ class PostureSolver:
         self._pelvis = model.pelvis(plant).body_frame()
         self._soles = {s: model.sole_frame(plant, s) for s in SIDES}
         self._legs = {s: model.leg(s) for s in SIDES}
+        self._nv = plant.num_velocities()
         self._max_iterations = max_iterations
+        self._column_sets = {}  # (legs, base) -> the free velocity columns (_free_columns)
         self._base = True
         self._columns = self._free_columns(SIDES, True)
 
     def _free_columns(self, legs, base: bool) -> np.ndarray:
-        joints = [self._model.v_index[self._legs[s]] for s in legs]
-        return np.concatenate(([np.arange(6)] if base else []) + joints)
+        """The velocity columns that move: the base's (if ``base``) and the legs' joints."""
+        key = (tuple(legs), base)
+        if key not in self._column_sets:
+            joints = [self._model.v_index[self._legs[s]] for s in legs]
+            self._column_sets[key] = np.concatenate(([np.arange(6)] if base else []) + joints)
+        return self._column_sets[key]
 
     def solve(
         self,
@@ -136,7 +145,7 @@ class PostureSolver:
     def _step(self, q, J, err) -> np.ndarray:
         Js = J[:, self._columns]
         dv_s = np.linalg.lstsq(Js, err, rcond=1e-9)[0]
-        dv = np.zeros(self._plant.num_velocities())
+        dv = np.zeros(self._nv)
         dv[self._columns] = dv_s
         qdot = self._plant.MapVelocityToQDot(self._context, dv)
         q = q + qdot
@@ -151,17 +160,17 @@ class PostureSolver:
             frame = self._soles[side]
             X_WS = frame.CalcPoseInWorld(ctx)
             rows.append(
-                plant.CalcJacobianSpatialVelocity(
-                    ctx, JacobianWrtVariable.kV, frame, np.zeros(3), W, W
-                )
+                plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, frame, _ORIGIN, W, W)
             )
             errs.append(_pose_error(X_WS, X_WS_goal))
         if not self._base or not tasks.upright:
+            if len(rows) == 1:  # one sole (placing the base, a swing leg): nothing to stack
+                return rows[0], errs[0]
             return np.vstack(rows), np.concatenate(errs)
         R_WP_goal = tasks.R_WP if tasks.R_WP is not None else _upright(tasks.soles)
         X_WP = self._pelvis.CalcPoseInWorld(ctx)
         J_P = plant.CalcJacobianSpatialVelocity(
-            ctx, JacobianWrtVariable.kV, self._pelvis, np.zeros(3), W, W
+            ctx, JacobianWrtVariable.kV, self._pelvis, _ORIGIN, W, W
         )
         rows.append(J_P[:3])
         errs.append(_rotation_error(X_WP.rotation(), R_WP_goal))

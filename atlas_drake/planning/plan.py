@@ -59,6 +59,15 @@ class EpisodeLog:
     reached_goal: bool
 
 
+def _shallow_copy(value):
+    """``copy.copy`` of a dataclass instance, done directly (the generic path through
+    ``__reduce_ex__`` takes twice as long; the planner copies its plan several times a
+    tick)."""
+    new = object.__new__(type(value))
+    new.__dict__.update(value.__dict__)
+    return new
+
+
 @dataclass
 class Macro:
     """The action being executed: one grid unit in ``ticks_left`` more increments."""
@@ -68,6 +77,8 @@ class Macro:
     ticks_left: int  # increments still to apply
     q_last_approved: np.ndarray  # q_cmd before the latest increment (undone on a veto)
     reverse: bool = False  # a forced move out of the penalty band (not learned from)
+
+    __copy__ = _shallow_copy
 
 
 @dataclass
@@ -115,6 +126,8 @@ class Plan:
     # The pelvis heading of the commanded postures in a turning walk (the planned yaw
     # of the next stance sole); None: upright with the stance soles' mean yaw [rad].
     pelvis_yaw: float | None = None
+
+    __copy__ = _shallow_copy
 
     def __deepcopy__(self, memo):
         # The framework copies the planner's state at every update. The records (tuples
