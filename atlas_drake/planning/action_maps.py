@@ -1,9 +1,10 @@
 """Action maps: how one compass action of an agent becomes new joint targets.
 
-Each action is a compass displacement of the CoM (x forward = north, y left = west;
-diagonals one unit on both axes) of size ``increment`` [m], applied to the commanded
-plant positions ``q_cmd`` with the stance soles where they measure (``context``: a
-plant context at the measured state). Two maps share the ``ActionMap`` protocol:
+Each tick of an action is a displacement ``dp`` [m] of the CoM in the compass frame (x
+forward = north, y left = west; ``planning.com_driver`` makes it from the action's
+direction), applied to the commanded plant positions ``q_cmd`` with the stance soles
+where they measure (``context``: a plant context at the measured state). Two maps
+share the ``ActionMap`` protocol:
 
 - ``ComJacobianMap`` (``com_jacobian``): the constrained CoM Jacobian step
   (``PostureSolver.com_step``): the CoM moves by the displacement with the stance soles
@@ -33,7 +34,6 @@ from atlas_drake.kinematics.posture import (
     sole_poses,
     swing_leg_ik,
 )
-from atlas_drake.learning import ACTION_DISPLACEMENTS
 from atlas_drake.robot.contact import SIDE_PREFIX, SIDES, other_side
 from atlas_drake.robot.model import AtlasModel, com_position
 
@@ -41,13 +41,11 @@ from atlas_drake.robot.model import AtlasModel, com_position
 class ActionMap(Protocol):
     """Maps a compass action to new commanded plant positions."""
 
-    def apply(
-        self, q_cmd, action, stance, context, plant, model, increment, heading=0.0, R_WP=None
-    ) -> np.ndarray:
-        """q_cmd moved so the CoM goes ``increment`` [m] along ``action``'s direction,
-        an axis of the frame turned by ``heading`` [rad] from the world; ``R_WP``: the
-        pelvis orientation to keep (None: upright with the stance soles' mean yaw);
-        may raise ``PostureError`` when no posture does it."""
+    def apply(self, q_cmd, dp, stance, context, plant, model, heading=0.0, R_WP=None) -> np.ndarray:
+        """q_cmd moved so the CoM goes by ``dp`` [m] (2), in the frame turned by
+        ``heading`` [rad] from the world; ``R_WP``: the pelvis orientation to keep
+        (None: upright with the stance soles' mean yaw); may raise ``PostureError``
+        when no posture does it."""
         ...
 
 
@@ -64,12 +62,10 @@ class ComJacobianMap:
     def __init__(self, solver: PostureSolver, pelvis_z: float):
         self._solver, self._pelvis_z = solver, pelvis_z
 
-    def apply(
-        self, q_cmd, action, stance, context, plant, model, increment, heading=0.0, R_WP=None
-    ) -> np.ndarray:
-        """q_cmd moved so the CoM goes ``increment`` [m] along the action's direction."""
+    def apply(self, q_cmd, dp, stance, context, plant, model, heading=0.0, R_WP=None) -> np.ndarray:
+        """q_cmd moved so the CoM goes by ``dp`` [m] (compass frame)."""
         soles = sole_poses(plant, context, model, stance)
-        dp = increment * np.asarray(ACTION_DISPLACEMENTS[action], dtype=float)
+        dp = np.asarray(dp, dtype=float)
         if heading != 0.0:  # the action's axes are those of the (stance) sole's frame
             c, s = np.cos(heading), np.sin(heading)
             dp = np.array([c * dp[0] - s * dp[1], s * dp[0] + c * dp[1]])
@@ -137,15 +133,12 @@ class ThesisMap:
         lever = (coms[1] - coms[0]) / (2 * h)
         return d / lever
 
-    def apply(
-        self, q_cmd, action, stance, context, plant, model, increment, heading=0.0, R_WP=None
-    ) -> np.ndarray:
-        """q_cmd with the joint sets moved for a CoM displacement ``increment`` [m].
+    def apply(self, q_cmd, dp, stance, context, plant, model, heading=0.0, R_WP=None) -> np.ndarray:
+        """q_cmd with the joint sets moved for a CoM displacement ``dp`` [m].
 
         The joint sets act in the body's frame, which in a turning walk is already
         (about) the stance sole's: ``heading`` and ``R_WP`` are not needed."""
-        dx, dy = ACTION_DISPLACEMENTS[action]
-        dx, dy = dx * increment, dy * increment
+        dx, dy = dp
         sets = self._double if len(stance) == 2 else self._single[stance[0]]
         q = np.array(q_cmd)
         joints = q[model.q_index] + dx * sets[0] + dy * sets[1]

@@ -24,6 +24,7 @@ from pydrake.math import RotationMatrix
 
 from atlas_drake.kinematics.posture import PostureError
 from atlas_drake.learning import (
+    ACTION_DISPLACEMENTS,
     GOAL,
     PENALTY,
     REVERSE_ACTION,
@@ -38,6 +39,14 @@ from atlas_drake.planning.robot_view import RobotView
 from atlas_drake.robot.contact import SupportMode
 from atlas_drake.safety import polygon
 from atlas_drake.safety.config import SafetyConfig
+
+#: A macro is done when less than this remains of its displacement [m] (round-off).
+_DONE = 1e-9
+
+
+def _norm_of(action: int) -> float:
+    """Length of a compass action's unit displacement (1, or sqrt(2) for diagonals)."""
+    return float(np.linalg.norm(ACTION_DISPLACEMENTS[action]))
 
 
 class ComDriver:
@@ -59,6 +68,7 @@ class ComDriver:
     def begin_episode(plan: Plan, agent: str, t: float) -> None:
         plan.agent, plan.pending = agent, None
         plan.episode_return, plan.episode_steps, plan.episode_start = 0.0, 0, t
+        plan.com_velocity = np.zeros(2)
 
     @staticmethod
     def end_episode(plan: Plan, t: float, reached: bool) -> None:
@@ -99,22 +109,26 @@ class ComDriver:
                 punished = True
             elif status.in_penalty > 0.5 and not macro.reverse:
                 punished = True
-            elif macro.ticks_left > 0 and not self.in_goal(plan, plan.q_cmd):
-                q_new = self._moved(plan, macro.action, stance, self._increment(stance))
+            elif macro.remaining > _DONE and not self.in_goal(plan, plan.q_cmd):
+                dp = self._tick_displacement(plan, macro, stance)
+                q_new = self._moved(plan, dp, stance)
+                increment = float(np.linalg.norm(dp)) / _norm_of(macro.action)
                 if q_new is not None and self._reachable(
                     q_new,
                     plan.q_cmd,
                     stance,
-                    self._increment(stance),
-                    lambda: self._moved(plan, macro.action, stance, 0.0),
+                    increment,
+                    lambda: self._moved(plan, np.zeros(2), stance),
                 ):
                     macro.q_last_approved, plan.q_cmd = plan.q_cmd, q_new
-                    macro.ticks_left -= 1
-                    if macro.ticks_left > 0 and not self.in_goal(plan, plan.q_cmd):
+                    macro.remaining -= float(np.linalg.norm(dp))
+                    if macro.remaining > _DONE and not self.in_goal(plan, plan.q_cmd):
                         return False
                 else:
                     punished = True  # a joint limit, a straight knee or a moving sole
             plan.penalties += int(punished)
+            if punished:  # the move stopped (undone, refused or reversed)
+                plan.com_velocity = np.zeros(2)
             s_next = self._agent_state(plan, stance)
             if not macro.reverse:
                 reward = transition_reward(s_next == GOAL and not punished, punished)
@@ -154,27 +168,60 @@ class ComDriver:
 
     def _start_action(self, plan: Plan, state: int, action: int, reverse: bool = False):
         cfg = self._config
-        ticks = max(1, int(round(cfg.action_unit / cfg.com_increment)))
+        unit, increment = cfg.action_unit, cfg.com_increment
         if plan.mode != SupportMode.DOUBLE:
-            ticks = max(1, int(round(cfg.single_action_unit / cfg.single_com_increment)))
-        plan.pending = Macro(state, int(action), ticks, plan.q_cmd, reverse)
+            unit, increment = cfg.single_action_unit, cfg.single_com_increment
+        # A whole number of increments at the constant pace (the grid unit rounded).
+        ticks = max(1, int(round(unit / increment)))
+        remaining = ticks * increment * _norm_of(action)
+        plan.pending = Macro(state, int(action), remaining, plan.q_cmd, reverse)
         plan.action = int(action)
         plan.episode_steps += int(not reverse)
 
-    def _moved(self, plan: Plan, action: int, stance, increment: float):
-        """The commanded positions moved by one increment [m] of ``action`` (the action
-        map's step, which also closes the chain onto the stance soles where they measure
-        now); None when no posture does it (refused like a joint limit)."""
+    def _tick_displacement(self, plan: Plan, macro: Macro, stance) -> np.ndarray:
+        """This tick's commanded CoM displacement (compass frame) [m], along the action.
+
+        At a constant pace (single support, or ``com_acceleration`` 0) it is one
+        increment. Otherwise the commanded CoM's speed along the action rises by
+        ``com_acceleration`` a tick to at most ``com_increment`` a tick, capped so the
+        CoM can stop at the goal (``sqrt(2 a d)``, d the distance to the goal); a new
+        action keeps the part of the last velocity along its own direction. The
+        displacement is always along the action's own direction, so the agents' moves
+        are the compass moves they learned. It ends at the action's unit."""
+        cfg = self._config
+        direction = np.asarray(ACTION_DISPLACEMENTS[macro.action], dtype=float)
+        accel = cfg.com_acceleration
+        if len(stance) != 2 or accel <= 0.0:
+            return self._increment(stance) * direction
+        dt = cfg.planner_period
+        unit = direction / np.linalg.norm(direction)
+        to_goal = to_frame(
+            self._view.goal_point(plan.goal_kind) - self._view.commanded_com(plan.q_cmd)[:2],
+            plan.heading,
+        )
+        carried = max(float(plan.com_velocity @ unit), 0.0)
+        speed = min(
+            carried + accel * dt,
+            cfg.com_increment / dt,
+            float(np.sqrt(2.0 * accel * np.linalg.norm(to_goal))),
+        )
+        plan.com_velocity = speed * unit
+        step = min(speed * dt, macro.remaining)
+        return step * unit
+
+    def _moved(self, plan: Plan, dp: np.ndarray, stance):
+        """The commanded positions with the CoM moved by ``dp`` [m] (compass frame; the
+        action map's step, which also closes the chain onto the stance soles where
+        they measure now); None when no posture does it (refused like a joint limit)."""
         view = self._view
         try:
             return self._map.apply(
                 plan.q_cmd,
-                action,
+                dp,
                 stance,
                 view.measured,
                 view.plant,
                 view.model,
-                increment,
                 plan.heading,
                 pelvis_rotation(plan.pelvis_yaw),
             )

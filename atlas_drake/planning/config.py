@@ -92,6 +92,10 @@ class GaitConfig:
     step_length: float = 0.12  # landing sole centre ahead of the stance sole centre [m]
     action_unit: float = 0.02  # CoM displacement of one action: one unit of the grid world [m]
     com_increment: float = 0.001  # part of an action executed per planner tick [m]
+    # Largest change of the commanded CoM's velocity in a double-support shift [m/s^2]:
+    # the CoM speeds up to com_increment a tick along the action and slows to stop at
+    # the goal; 0: every tick moves it by com_increment (a constant pace).
+    com_acceleration: float = 0.0
     single_action_unit: float = 0.01  # the same in single support (a sole, not two) [m]
     single_com_increment: float = 0.0002  # the same in single support [m]
     planner_period: float = 0.01  # one agent decision per period (100 Hz) [s]
@@ -139,6 +143,7 @@ class GaitConfig:
         "step_length": positive(0.4, "m"),  # 0.4 m: past the legs' reach in a crouch
         "action_unit": positive(0.1, "m"),
         "com_increment": positive(0.01, "m"),
+        "com_acceleration": Range(0.0, 5.0, "m/s^2"),
         "single_action_unit": positive(0.05, "m"),
         "single_com_increment": positive(0.01, "m"),
         # At least the plant's 1 ms step; each tick runs a posture solve in Python.

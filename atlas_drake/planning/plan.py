@@ -61,11 +61,11 @@ class EpisodeLog:
 
 @dataclass
 class Macro:
-    """The action being executed: one grid unit in ``ticks_left`` more increments."""
+    """The action being executed: one grid unit of CoM displacement, ``remaining`` more."""
 
     state: int  # the agent's state when the action was chosen
     action: int  # compass action 0-7
-    ticks_left: int  # increments still to apply
+    remaining: float  # commanded CoM displacement still to apply (path length) [m]
     q_last_approved: np.ndarray  # q_cmd before the latest increment (undone on a veto)
     reverse: bool = False  # a forced move out of the penalty band (not learned from)
 
@@ -115,6 +115,9 @@ class Plan:
     # The pelvis heading of the commanded postures in a turning walk (the planned yaw
     # of the next stance sole); None: upright with the stance soles' mean yaw [rad].
     pelvis_yaw: float | None = None
+    # The commanded CoM's velocity in the compass frame (``planning.com_driver``: the
+    # shifts' acceleration-limited pace) [m/s].
+    com_velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
     def __deepcopy__(self, memo):
         # The framework copies the planner's state at every update. The records (tuples
@@ -125,6 +128,7 @@ class Plan:
         new = copy.copy(self)
         new.q_cmd, new.v_cmd = self.q_cmd.copy(), self.v_cmd.copy()
         new.commanded_com, new.goal_xy = self.commanded_com.copy(), self.goal_xy.copy()
+        new.com_velocity = self.com_velocity.copy()
         new.episode_counts = dict(self.episode_counts)
         if self.pending is not None:
             new.pending = copy.copy(self.pending)
