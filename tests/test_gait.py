@@ -323,3 +323,42 @@ def test_same_seed_same_decisions(atlas, action_map):
     assert runs[0][0] == runs[1][0]
     np.testing.assert_array_equal(runs[0][1], runs[1][1])
     assert set(AGENT_NAMES) == {"double", "single_left", "single_right"}
+
+
+def _shift_ticks(h, ticks):
+    """The commanded CoM's move lengths [m] and speeds (``Plan.com_velocity``) [m/s] over
+    ``ticks`` planner ticks of the first double-support shift (from its first tick)."""
+    assert h.advance_until(GaitPhase.SHIFT, 2.0)
+    dt = h.scenario.gait.planner_period
+    coms, speeds = [], []
+    for _ in range(ticks):
+        out = h.status_out()
+        coms.append([out[P["commanded_com_x"]], out[P["commanded_com_y"]]])
+        speeds.append(np.linalg.norm(h.plan().com_velocity))
+        h.sim.AdvanceTo(h.ctx.get_time() + dt)
+    return np.linalg.norm(np.diff(coms, axis=0), axis=1), np.array(speeds)
+
+
+def test_a_paced_shift_speeds_up_by_its_acceleration_at_most(atlas):
+    accel, increment = 0.5, 0.003
+    h = Harness(atlas, pretrain=True, com_acceleration=accel, com_increment=increment)
+    steps, speeds = _shift_ticks(h, 60)
+    dt = h.scenario.gait.planner_period
+    # From rest the speed rises by at most a dt a tick, to at most com_increment a tick.
+    assert np.max(np.diff(speeds)) <= accel * dt * (1 + 1e-9)
+    assert np.max(speeds) <= increment / dt * (1 + 1e-9)
+    assert speeds[-1] > 10 * accel * dt  # it did speed up
+    # Each move is at most the speed of its tick (the action map's CoM step is exact
+    # to first order: a 10 % allowance); the first, from rest, is a dt^2.
+    moving = steps[steps > 0]
+    assert moving[0] == pytest.approx(accel * dt * dt, rel=0.1)
+    assert np.all(steps <= 1.1 * speeds[1:] * dt + 1e-12)
+
+
+def test_without_an_acceleration_the_shift_keeps_a_constant_pace(atlas):
+    h = Harness(atlas, pretrain=True)
+    steps, _ = _shift_ticks(h, 10)
+    moving = steps[steps > 0]
+    increment = h.scenario.gait.com_increment
+    assert moving[0] > 0.9 * increment  # no ramp: a full increment from the first tick
+    assert np.all(moving < 1.1 * increment * np.sqrt(2.0))
