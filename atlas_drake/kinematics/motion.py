@@ -81,16 +81,30 @@ class JointPath:
         return self._q_end
 
 
-def swing_path(p_start: np.ndarray, p_end: np.ndarray, lift_height: float, s: float) -> np.ndarray:
+def swing_path(
+    p_start: np.ndarray, p_end: np.ndarray, lift_height: float, s: float, overlap: float = 0.0
+) -> np.ndarray:
     """Swing-sole position at path parameter s in [0, 1] [m].
 
     Lift (s in [0, 1/3]) straight up to ``lift_height`` above the higher end point;
     move (s in [1/3, 2/3]) horizontally to above p_end; lower (s in [2/3, 1]) onto
     p_end. Each part uses the quintic time law, so the path is C2 in s except at the
-    two corners, where the velocity is zero.
+    two corners, where the velocity is zero. ``overlap`` (at most 1/6) starts the
+    horizontal move that much of the path before the lift ends and ends it as much
+    after the lowering begins: a smooth path whose horizontal speed is lower.
     """
     p_start, p_end = np.asarray(p_start, dtype=float), np.asarray(p_end, dtype=float)
     top = max(p_start[2], p_end[2]) + lift_height
+    if overlap > 0.0:
+        h = smoothstep5(min(max((s - 1.0 / 3.0 + overlap) / (1.0 / 3.0 + 2.0 * overlap), 0.0), 1.0))
+        xy = p_start[:2] + h[0] * (p_end[:2] - p_start[:2])
+        if s <= 1.0 / 3.0:
+            z = p_start[2] + smoothstep5(3.0 * s)[0] * (top - p_start[2])
+        elif s <= 2.0 / 3.0:
+            z = top
+        else:
+            z = top + smoothstep5(3.0 * s - 2.0)[0] * (p_end[2] - top)
+        return np.array([xy[0], xy[1], z])
     if s <= 1.0 / 3.0:
         h = smoothstep5(3.0 * s)[0]
         return np.array([p_start[0], p_start[1], p_start[2] + h * (top - p_start[2])])

@@ -218,6 +218,13 @@ class SwingPlan:
     # (``robot.contact.touchdown_threshold``); the scripted step reads exact forces:
     touchdown_force: float = 5.0
     samples: int = 61  # IK samples along the path of a precomputed joint path [-]
+    # The horizontal move starts this much of the path before the lift ends, and ends as
+    # much after the lowering begins (``motion.swing_path``; 0: one after the other) [-]:
+    overlap: float = 0.0
+    # A sole that moves forward (more than 5 cm along its own x) pitches toe-down by up
+    # to this much as it lifts, level again when the move ends: the rear leg of a long
+    # step cannot lift its sole flat within the ankle's pitch range [rad].
+    toe_off_pitch: float = 0.0
 
     RANGES: ClassVar[dict] = {
         "lift_height": Range(0.0, 0.3, "m"),
@@ -227,12 +234,19 @@ class SwingPlan:
         "probe_duration": positive(60.0, "s"),
         "touchdown_force": positive(1000.0, "N"),
         "samples": Range(2, 10000),
+        "overlap": Range(0.0, 1.0 / 6.0),
+        "toe_off_pitch": Range(0.0, 0.6, "rad"),
     }
 
     def validate(self, section: str) -> "SwingPlan":
         """Raise ScenarioError on a value that cannot be used; return self."""
         check_ranges(section, self)
         return self
+
+
+#: A swing sole pitches toe-down (``SwingPlan.toe_off_pitch``) when it moves forward by
+#: more than this along its own x [m].
+TOE_OFF_TRAVEL = 0.05
 
 
 class SwingSolePath:
@@ -243,7 +257,9 @@ class SwingSolePath:
     ``plan.probe_duration`` (touch-down is found by contact force even where the floor
     is lower than expected). The sole keeps its start orientation ``R_WS``, or, given a
     landing yaw ``yaw_land`` [rad], turns about the world z to it while it moves over
-    the ground (the middle third of the path, with the same time law), lifted.
+    the ground (the middle third of the path, with the same time law), lifted. A sole
+    that moves forward pitches toe-down by ``plan.toe_off_pitch`` as it lifts, level
+    again by the end of the move.
     """
 
     def __init__(
@@ -265,20 +281,30 @@ class SwingSolePath:
             self.turn = float(
                 np.remainder(yaw_land - np.arctan2(R[1, 0], R[0, 0]) + np.pi, 2 * np.pi) - np.pi
             )
+        forward = (self.p_end - self.p_start) @ self.R_WS.matrix()[:, 0]
+        self.toe_off = plan.toe_off_pitch if forward > TOE_OFF_TRAVEL else 0.0
 
     def pose(self, t: float) -> RigidTransform:
         plan, tau = self.plan, t - self.t0
         if tau <= plan.duration:
             p = swing_path(
-                self.p_start, self.p_end, plan.lift_height, max(tau, 0.0) / plan.duration
+                self.p_start,
+                self.p_end,
+                plan.lift_height,
+                max(tau, 0.0) / plan.duration,
+                plan.overlap,
             )
         else:
             s = min((tau - plan.duration) / plan.probe_duration, 1.0)
             p = self.p_end - np.array([0.0, 0.0, plan.probe_depth * s])
-        if self.turn == 0.0:
+        if self.turn == 0.0 and self.toe_off == 0.0:
             return RigidTransform(self.R_WS, p)
         s = min(max(3.0 * tau / plan.duration - 1.0, 0.0), 1.0)
         R = RotationMatrix.MakeZRotation(smoothstep5(s)[0] * self.turn) @ self.R_WS
+        if self.toe_off != 0.0:  # rises with the lift, back to level by the move's end
+            lift = min(max(3.0 * tau / plan.duration, 0.0), 1.0)
+            pitch = self.toe_off * (smoothstep5(lift)[0] - smoothstep5(s)[0])
+            R = R @ RotationMatrix.MakeYRotation(pitch)
         return RigidTransform(R, p)
 
 
