@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 from atlas_drake.analysis.compare import CompareError, load_runs, overlay_figures, table
-from atlas_drake.cli import OneLineParser, add_figure_options
+from atlas_drake.cli import OneLineParser, add_figure_options, folder_problem
 
 
 def main(argv=None, prog: str = "atlas-drake compare") -> int:
@@ -29,10 +29,9 @@ def main(argv=None, prog: str = "atlas-drake compare") -> int:
     for run in runs:
         for note in run.notes:
             print(f"note: {run.name}: {note}", file=sys.stderr)
-    try:
-        args.out.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        print(f"error: cannot write {args.out}: {e.strerror}", file=sys.stderr)
+    problem = folder_problem(args.out)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
         return 2
     for stem, figure in overlay_figures(runs).items():
         path = args.out / f"{stem}.{args.format}"

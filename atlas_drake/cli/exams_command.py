@@ -19,7 +19,6 @@ import sys
 from pathlib import Path
 
 from atlas_drake.cli import FIGURE_FORMATS, OneLineParser
-from atlas_drake.sim.scenario import ScenarioError, load_scenario
 
 #: The exams' names and moments (atlas_drake.sim.controller_exams.EXAMS, PUSH_MOMENTS),
 #: spelled here so that --help and bad input need no Drake import.
@@ -95,6 +94,8 @@ def parse_args(argv=None, prog: str = "atlas-drake exams") -> argparse.Namespace
 
 def main(argv=None, prog: str = "atlas-drake exams") -> int:
     args = parse_args(argv, prog)
+    from atlas_drake.sim.scenario import ScenarioError, load_scenario  # --help needs no Drake
+
     try:
         scenario = load_scenario(args.scenario, data=args.scenario_text, assignments=args.set)
     except ScenarioError as e:
@@ -104,7 +105,7 @@ def main(argv=None, prog: str = "atlas-drake exams") -> int:
     if problem:
         print(f"error: {problem}", file=sys.stderr)
         return 2
-    from atlas_drake.sim.controller_exams import run_exams  # here: bad input stays fast
+    from atlas_drake.sim.controller_exams import run_exams
 
     check = args.check
     if check is not None and len(check) == 1:

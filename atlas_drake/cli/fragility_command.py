@@ -19,34 +19,22 @@ its reference walk never reached its push phase), counted on stderr; 2 for bad i
 
 import argparse
 import sys
-from pathlib import Path
 
-from atlas_drake.cli import OneLineParser, add_figure_options
-from atlas_drake.sim.campaign import SweepError
-from atlas_drake.sim.fragility_sweep import failed_runs, load_fragility_spec, run_fragility
+from atlas_drake.cli import OneLineParser, add_campaign_options, campaign_spec
 
 
 def main(argv=None, prog: str = "atlas-drake fragility") -> int:
     parser = OneLineParser(
         prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("spec", type=Path, help="the fragility spec (YAML)")
-    parser.add_argument("--out", type=Path, required=True, help="the run's folder")
-    parser.add_argument("--workers", type=int, default=None, help="local worker processes")
-    parser.add_argument("--scheduler", default=None, help="an existing Dask scheduler address")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
-    add_figure_options(parser)
+    add_campaign_options(parser, "fragility")
     args = parser.parse_args(argv)
-    if args.workers is not None and args.workers < 1:
-        parser.error("--workers must be at least 1")
-    try:
-        spec = load_fragility_spec(args.spec)
-        args.out.mkdir(parents=True, exist_ok=True)
-    except SweepError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    except OSError as e:
-        print(f"error: cannot write {args.out}: {e.strerror}", file=sys.stderr)
+    # Here, so that --help needs no Drake:
+    from atlas_drake.sim.fragility_sweep import failed_runs, load_fragility_spec, run_fragility
+
+    spec, problem = campaign_spec(load_fragility_spec, args.spec, args.out)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
         return 2
     try:
         rows, results, figures = run_fragility(

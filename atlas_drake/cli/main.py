@@ -27,7 +27,7 @@ PROG = "atlas-drake"
 
 
 def _parser() -> OneLineParser:
-    lines = "\n".join(f"  {name:9s} {text}" for name, (_, text) in COMMANDS.items())
+    lines = "\n".join(f"  {name:10s} {text}" for name, (_, text) in COMMANDS.items())
     parser = OneLineParser(
         prog=PROG,
         description="Learned static walking for the Atlas humanoid on Drake.",

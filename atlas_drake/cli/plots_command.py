@@ -11,7 +11,7 @@ from pathlib import Path
 
 from atlas_drake.analysis.plots import save_all
 from atlas_drake.analysis.traces import Trace, TraceError
-from atlas_drake.cli import OneLineParser, add_figure_options
+from atlas_drake.cli import OneLineParser, add_figure_options, folder_problem
 
 
 def main(argv=None, prog: str = "atlas-drake plots") -> int:
@@ -29,6 +29,11 @@ def main(argv=None, prog: str = "atlas-drake plots") -> int:
     except TraceError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    for written in save_all(trace, args.out or path.parent / "plots", args.dpi, args.format):
+    out = args.out or path.parent / "plots"
+    problem = folder_problem(out)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
+    for written in save_all(trace, out, args.dpi, args.format):
         print(written)
     return 0

@@ -18,10 +18,13 @@ import datetime
 import sys
 from pathlib import Path
 
-from atlas_drake.cli import OneLineParser, add_figure_options
-from atlas_drake.control.config import CONTROLLER_MODES
-from atlas_drake.planning.config import ACTION_MAPS, GoalConfig
-from atlas_drake.sim.scenario import ScenarioError, load_scenario
+from atlas_drake.cli import OneLineParser, add_figure_options, folder_problem
+
+#: The choices of --action-map and --controller (planning.config.ACTION_MAPS,
+#: control.config.CONTROLLER_MODES), spelled here so that --help and a bad option need
+#: no Drake import (tests/test_command.py checks they agree).
+ACTION_MAPS = ("com_jacobian", "thesis")
+CONTROLLER_MODES = ("whole_body_qp", "computed_torque", "pd_gravity")
 
 RUNS_DIR = Path("runs")
 
@@ -72,6 +75,9 @@ def parse_args(argv=None, prog: str = "python -m atlas_drake.run") -> argparse.N
 
 def make_scenario(args):
     """The scenario with the command line's overrides; raises ScenarioError."""
+    from atlas_drake.planning.config import GoalConfig
+    from atlas_drake.sim.scenario import ScenarioError, load_scenario
+
     scenario = load_scenario(args.scenario, data=args.scenario_text, assignments=args.set)
     if args.steps is not None and args.goal is not None:
         raise ScenarioError("--steps and --goal exclude each other (the plan sets the steps)")
@@ -101,18 +107,16 @@ def run_folder(out: str | None) -> Path:
             folder, n = RUNS_DIR / f"{stamp}_{n}", n + 1
     else:
         folder = Path(out)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        probe = folder / ".write_test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as e:
-        raise RunError(f"cannot write the run folder {folder}: {e.strerror}") from None
+    problem = folder_problem(folder)
+    if problem:
+        raise RunError(f"the run folder: {problem}")
     return folder
 
 
 def main(argv=None, prog: str = "python -m atlas_drake.run") -> int:
     args = parse_args(argv, prog)
+    from atlas_drake.sim.scenario import ScenarioError  # here: --help needs no Drake
+
     try:
         scenario = make_scenario(args)
         if args.weights is not None and not Path(args.weights).is_file():
@@ -121,7 +125,7 @@ def main(argv=None, prog: str = "python -m atlas_drake.run") -> int:
     except (ScenarioError, RunError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    from atlas_drake.sim.walk import WalkError, walk  # here: --help and bad input stay fast
+    from atlas_drake.sim.walk import WalkError, walk
 
     try:
         result = walk(

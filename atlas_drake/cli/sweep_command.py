@@ -13,34 +13,25 @@ or failed to run (how many of each on stderr); 2 for bad input (one line); 130 w
 interrupted.
 """
 
+import argparse
 import sys
-from pathlib import Path
 
-from atlas_drake.cli import OneLineParser, add_figure_options
-from atlas_drake.sim.campaign import SweepError, load_spec, outcomes
+from atlas_drake.cli import OneLineParser, add_campaign_options, campaign_spec
 
 
 def main(argv=None, prog: str = "atlas-drake sweep") -> int:
-    parser = OneLineParser(prog=prog, description=__doc__.split("\n\n")[0])
-    parser.add_argument("spec", type=Path, help="the sweep spec (YAML)")
-    parser.add_argument("--out", type=Path, required=True, help="the sweep's folder")
-    parser.add_argument("--workers", type=int, default=None, help="local worker processes")
-    parser.add_argument("--scheduler", default=None, help="an existing Dask scheduler address")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
-    add_figure_options(parser)
+    parser = OneLineParser(
+        prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    add_campaign_options(parser, "sweep")
     args = parser.parse_args(argv)
-    if args.workers is not None and args.workers < 1:
-        parser.error("--workers must be at least 1")
-    try:
-        spec = load_spec(args.spec)
-        args.out.mkdir(parents=True, exist_ok=True)
-    except SweepError as e:
-        print(f"error: {e}", file=sys.stderr)
+    from atlas_drake.sim.campaign import load_spec, outcomes  # here: --help needs no Drake
+
+    spec, problem = campaign_spec(load_spec, args.spec, args.out)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
         return 2
-    except OSError as e:
-        print(f"error: cannot write {args.out}: {e.strerror}", file=sys.stderr)
-        return 2
-    from atlas_drake.sim.dask_runner import run_sweep  # here: bad input stays fast
+    from atlas_drake.sim.dask_runner import run_sweep
 
     try:
         rows, results = run_sweep(

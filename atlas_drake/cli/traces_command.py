@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from atlas_drake.analysis.traces import Trace, TraceError, export_csv
-from atlas_drake.cli import OneLineParser
+from atlas_drake.cli import OneLineParser, folder_problem
 
 
 def main(argv=None, prog: str = "atlas-drake traces") -> int:
@@ -27,6 +27,11 @@ def main(argv=None, prog: str = "atlas-drake traces") -> int:
     except TraceError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    for written in export_csv(trace, args.out or path.parent / "csv"):
+    out = args.out or path.parent / "csv"
+    problem = folder_problem(out)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
+    for written in export_csv(trace, out):
         print(written)
     return 0

@@ -21,7 +21,7 @@ from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 
-from atlas_drake.cli import OneLineParser, add_figure_options
+from atlas_drake.cli import OneLineParser, add_figure_options, whole_number
 from atlas_drake.learning import AgentParameters
 from atlas_drake.learning.experiment import (
     APPROACHES,
@@ -38,19 +38,6 @@ from atlas_drake.learning.experiment import (
 )
 
 PROG = "python -m atlas_drake.train"
-
-
-def _count(minimum: int):
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"{value} is less than {minimum}")
-        return value
-
-    return parse
 
 
 def _real(low: float, high: float = math.inf):
@@ -85,18 +72,18 @@ def parse_args(argv: Sequence[str] | None = None, prog: str = PROG) -> argparse.
     )
     parser.add_argument(
         "--repetitions",
-        type=_count(1),
+        type=whole_number(1),
         default=20,
         help="independent repetitions per approach (default 20)",
     )
     parser.add_argument(
         "--iterations",
-        type=_count(1),
+        type=whole_number(1),
         default=20,
         help="episodes in the side-10 test world per repetition (default 20)",
     )
     parser.add_argument(
-        "--seed", type=_count(0), default=0, help="root seed of the SeedSequence (default 0)"
+        "--seed", type=whole_number(0), default=0, help="root seed of the SeedSequence (default 0)"
     )
     parser.add_argument(
         "--slip",
@@ -113,7 +100,7 @@ def parse_args(argv: Sequence[str] | None = None, prog: str = PROG) -> argparse.
     )
     parser.add_argument(
         "--max-sweeps",
-        type=_count(1),
+        type=whole_number(1),
         default=DEFAULT_MAX_SWEEPS,
         help="cap on the curriculum's sweeps; a pre-training that reaches it unconverged is "
         f"a warning (default {DEFAULT_MAX_SWEEPS})",
@@ -163,13 +150,14 @@ def main(argv: Sequence[str] | None = None, prog: str = PROG) -> int:
     try:
         summary = run_experiment(args.out, settings, figure_format=args.format, dpi=args.dpi)
     except ExperimentError as e:
-        print(f"{prog}: error: {e}", file=sys.stderr)
+        print(f"error: {e}", file=sys.stderr)
         return 2
     for message in summary["warnings"]:
         print(f"warning: {message}", file=sys.stderr)
     if summary["interrupted"]:
         done = summary["repetitions_completed"]
-        ablation = "" if "ablation" in summary else "; the ablation is not written"
+        asked = bool(args.sweep_exploration)
+        ablation = "; the ablation is not written" if asked and "ablation" not in summary else ""
         print(f"interrupted: wrote the {done} finished repetitions{ablation}", file=sys.stderr)
     if not args.quiet:
         f = format_value

@@ -29,7 +29,6 @@ from time import perf_counter
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
-from pydrake.systems.framework import LeafSystem
 from scipy.linalg.blas import dgemv
 
 from atlas_drake.control.acceleration import ConsistentAcceleration, joint_gains_by_mode
@@ -43,6 +42,7 @@ from atlas_drake.control.wrench import (
 )
 from atlas_drake.robot.contact import SIDES, STANCE_SIDES, left_load_share
 from atlas_drake.robot.model import AtlasModel
+from atlas_drake.robot.systems import NoWitnessLeafSystem
 
 #: How many tick times ``TickTimer.times_us`` keeps.
 TICK_HISTORY = 200_000
@@ -79,7 +79,7 @@ class PdGravityBaseline:
         return self._m_diag * (self._gains[mode] @ error)
 
 
-class ComputedTorqueController(LeafSystem):
+class ComputedTorqueController(NoWitnessLeafSystem):
     """Computed-torque control of Atlas over its stance feet (see the module docstring).
 
     Input ports:

@@ -20,13 +20,14 @@ at any time between the updates, so the controller's reads are smooth at any rat
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem, ValueProducer
+from pydrake.systems.framework import BasicVector, EventStatus, ValueProducer
 
 from atlas_drake.robot.cycle import CONTROL, event_offset
 from atlas_drake.robot.model import AtlasModel
+from atlas_drake.robot.systems import NoWitnessLeafSystem
 
 
-class TargetSmoother(LeafSystem):
+class TargetSmoother(NoWitnessLeafSystem):
     """Critically damped second-order filter of the joint targets (module docstring).
 
     Input ports:

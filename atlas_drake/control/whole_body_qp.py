@@ -47,7 +47,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem, ValueProducer
+from pydrake.systems.framework import BasicVector, EventStatus, ValueProducer
 from scipy.linalg.lapack import dgesv
 from threadpoolctl import threadpool_limits
 
@@ -72,6 +72,7 @@ from atlas_drake.control.wrench import (
 from atlas_drake.robot.contact import SIDES, SOLE, STANCE_SIDES, SupportMode, left_load_share
 from atlas_drake.robot.cycle import CONTROL, event_offset
 from atlas_drake.robot.model import AtlasModel, level_anchor
+from atlas_drake.robot.systems import NoWitnessLeafSystem
 
 _kV = JacobianWrtVariable.kV
 _ZERO3 = np.zeros(3)
@@ -211,7 +212,7 @@ class _References:
         return sum(w * rotation_error(R @ self.R_PT @ R_WT.T) for w, R in self.R_WP)
 
 
-class WholeBodyQpController(LeafSystem):
+class WholeBodyQpController(NoWitnessLeafSystem):
     """Whole-body QP control of Atlas over its stance feet (see the module docstring).
 
     Input ports (the same as ``ComputedTorqueController``):
