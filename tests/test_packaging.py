@@ -49,6 +49,14 @@ def _files(folder: Path) -> list:
     )
 
 
+def test_every_folder_of_modules_is_a_package():
+    """A folder of modules without an ``__init__.py`` imports from the tree (a namespace
+    package) but find_packages leaves it out of the wheel."""
+    folders = {p.parent for p in (ROOT / "atlas_drake").rglob("*.py")}
+    folders = {f for f in folders if "__pycache__" not in f.parts}
+    assert sorted(str(f) for f in folders if not (f / "__init__.py").is_file()) == []
+
+
 def test_every_atlas_drake_package_is_in_the_wheel(wheel_names):
     """Every folder under atlas_drake/ with an ``__init__.py``, with all its modules."""
     packages = [p.parent for p in (ROOT / "atlas_drake").rglob("__init__.py")]

@@ -104,7 +104,7 @@ QP_DIAGNOSTICS = (
     "com_error_y",  # (p_WCm_d - p_WCm) y [m]
     "com_desired_x",  # commanded CoM p_WCm_d x (FK of q_d, anchored at the stance soles) [m]
     "com_desired_y",  # same, y [m]
-    "com_accel_task_error",  # |J_com v' + J'_com v - a_c|: CoM acceleration not given [m/s^2]
+    "com_accel_task_error",  # |F_W beta / m + g - a_c|: CoM acceleration not given [m/s^2]
     "pelvis_orientation_error",  # |log(R_WP_d R_WP^T)| [rad]
     "torso_orientation_error",  # |log(R_WT_d R_WT^T)| [rad]
     "swing_sole_error",  # |p_WSo_d - p_WSo| of the swing sole (0 in double support) [m]
