@@ -84,3 +84,20 @@ def campaign_spec(load, path: Path, out: Path):
     except SweepError as e:
         return None, str(e)
     return spec, folder_problem(out)
+
+
+def run_trace(run: Path, out: Path | None, folder_name: str):
+    """(the Trace of a run folder or traces.npz, the output folder, None), or
+    (None, None, why not in one line); the output folder defaults to the run's
+    ``folder_name`` and must be writable."""
+    from atlas_drake.analysis.traces import Trace, TraceError  # no Drake either
+
+    path = run / "traces.npz" if run.is_dir() else run
+    if not path.is_file():
+        return None, None, f"no traces file: {path}"
+    try:
+        trace = Trace.load(path)
+    except TraceError as e:
+        return None, None, str(e)
+    folder = out or path.parent / folder_name
+    return trace, folder, folder_problem(folder)

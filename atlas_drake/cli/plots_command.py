@@ -10,8 +10,7 @@ import sys
 from pathlib import Path
 
 from atlas_drake.analysis.plots import save_all
-from atlas_drake.analysis.traces import Trace, TraceError
-from atlas_drake.cli import OneLineParser, add_figure_options, folder_problem
+from atlas_drake.cli import OneLineParser, add_figure_options, run_trace
 
 
 def main(argv=None, prog: str = "atlas-drake plots") -> int:
@@ -20,17 +19,7 @@ def main(argv=None, prog: str = "atlas-drake plots") -> int:
     parser.add_argument("--out", type=Path, default=None, help="folder for the figures")
     add_figure_options(parser)
     args = parser.parse_args(argv)
-    path = args.run / "traces.npz" if args.run.is_dir() else args.run
-    if not path.is_file():
-        print(f"error: no traces file: {path}", file=sys.stderr)
-        return 2
-    try:
-        trace = Trace.load(path)
-    except TraceError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    out = args.out or path.parent / "plots"
-    problem = folder_problem(out)
+    trace, out, problem = run_trace(args.run, args.out, "plots")
     if problem:
         print(f"error: {problem}", file=sys.stderr)
         return 2

@@ -9,8 +9,8 @@ DIR): a header ``time [s],<column> [<unit>],...`` then a row per logged sample.
 import sys
 from pathlib import Path
 
-from atlas_drake.analysis.traces import Trace, TraceError, export_csv
-from atlas_drake.cli import OneLineParser, folder_problem
+from atlas_drake.analysis.traces import export_csv
+from atlas_drake.cli import OneLineParser, run_trace
 
 
 def main(argv=None, prog: str = "atlas-drake traces") -> int:
@@ -21,14 +21,7 @@ def main(argv=None, prog: str = "atlas-drake traces") -> int:
     export.add_argument("--csv", action="store_true", required=True, help="as CSV (one a signal)")
     export.add_argument("--out", type=Path, default=None, help="folder (default <run>/csv)")
     args = parser.parse_args(argv)
-    path = args.run / "traces.npz" if args.run.is_dir() else args.run
-    try:
-        trace = Trace.load(path)
-    except TraceError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    out = args.out or path.parent / "csv"
-    problem = folder_problem(out)
+    trace, out, problem = run_trace(args.run, args.out, "csv")
     if problem:
         print(f"error: {problem}", file=sys.stderr)
         return 2
