@@ -17,3 +17,7 @@ gait:
     toe_off_pitch: 0.3    # the rear sole pitches toe-down as it lifts [rad]
     landing_depth: 0.005  # the path ends this far below the floor [m]
     probe_duration: 0.5   # [s]
+safety:
+  # A wider band: the commanded CoM keeps off the thin diagonal edge of a long stance's
+  # hull (with 3 cm, seed 2's body drifted past its command and left the polygon).
+  penalty_band_width: 0.05

@@ -16,6 +16,7 @@ from atlas_drake.safety.config import SafetyConfig
 from atlas_drake.safety.falls import non_sole_geometry_ids
 from atlas_drake.safety.polygon import (
     contains,
+    distance_along,
     convex_hull,
     goal_point,
     in_goal_region,
@@ -464,3 +465,15 @@ def test_unactuated_robot_falls_and_the_simulation_stops():
     assert times[-1] == pytest.approx(result.return_time(), abs=0.011)
     status = safety.status(safety.GetMyContextFromRoot(context))
     assert status["fall_reason"] == FallReason.BODY_CONTACT
+
+
+def test_distance_along_a_ray_to_a_shrunk_polygon():
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])  # counter-clockwise
+    p = [0.25, 0.5]
+    assert distance_along(square, p, [1.0, 0.0]) == pytest.approx(0.75)
+    assert distance_along(square, p, [-1.0, 0.0]) == pytest.approx(0.25)
+    assert distance_along(square, p, [1.0, 0.0], inset=0.1) == pytest.approx(0.65)
+    d = np.array([1.0, 1.0]) / np.sqrt(2.0)  # to the top edge first (0.5 up)
+    assert distance_along(square, p, d) == pytest.approx(0.5 * np.sqrt(2.0))
+    assert distance_along(square, [0.05, 0.5], [1.0, 0.0], inset=0.1) == 0.0  # in the band
+    assert distance_along(square, [2.0, 0.5], [-1.0, 0.0]) == 0.0  # outside

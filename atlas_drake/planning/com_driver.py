@@ -184,7 +184,8 @@ class ComDriver:
         At a constant pace (single support, or ``com_acceleration`` 0) it is one
         increment. Otherwise the commanded CoM's speed along the action rises by
         ``com_acceleration`` a tick to at most ``com_increment`` a tick, capped so the
-        CoM can stop at the goal (``sqrt(2 a d)``, d the distance to the goal); a new
+        CoM can stop at the goal and before the penalty band (``sqrt(2 a d)``, d the
+        distance to the goal or, along the move, to the band, whichever is less); a new
         action keeps the part of the last velocity along its own direction. The
         displacement is always along the action's own direction, so the agents' moves
         are the compass moves they learned. It ends at the action's unit."""
@@ -200,10 +201,23 @@ class ComDriver:
             plan.heading,
         )
         carried = max(float(plan.com_velocity @ unit), 0.0)
+        # The room ahead: to the goal, and to the penalty band along the move (in W).
+        view = self._view
+        support = polygon.support_polygon(
+            [polygon.sole_polygon(X) for X in view.sole_poses(stance).values()]
+        )
+        c, s = np.cos(plan.heading), np.sin(plan.heading)
+        u_W = np.array([c * unit[0] - s * unit[1], s * unit[0] + c * unit[1]])
+        room = min(
+            float(np.linalg.norm(to_goal)),
+            polygon.distance_along(
+                support, view.commanded_com(plan.q_cmd)[:2], u_W, self._safety.penalty_band_width
+            ),
+        )
         speed = min(
             carried + accel * dt,
             cfg.com_increment / dt,
-            float(np.sqrt(2.0 * accel * np.linalg.norm(to_goal))),
+            float(np.sqrt(2.0 * accel * room)),
         )
         plan.com_velocity = speed * unit
         step = min(speed * dt, macro.remaining)

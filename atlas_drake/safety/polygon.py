@@ -141,6 +141,23 @@ def nearest_edge_point(polygon: np.ndarray, p) -> np.ndarray:
     return np.array([qx, qy])
 
 
+def distance_along(polygon: np.ndarray, p, u, inset: float = 0.0) -> float:
+    """How far [m] a point p may move along the unit vector u before it leaves the
+    (convex, counter-clockwise) polygon shrunk by ``inset``: 0 when it is outside
+    already, ``inf`` when the ray never leaves it."""
+    p, u = np.asarray(p, dtype=float)[:2], np.asarray(u, dtype=float)[:2]
+    a = np.asarray(polygon, dtype=float)
+    edges = np.roll(a, -1, axis=0) - a
+    normals = np.column_stack([edges[:, 1], -edges[:, 0]])  # outward for ccw
+    normals /= np.linalg.norm(normals, axis=1)[:, None]
+    room = np.einsum("ij,ij->i", normals, a - p) - inset  # >= 0 inside, per edge
+    if np.any(room < 0.0):
+        return 0.0
+    rate = normals @ u
+    ahead = rate > 1e-12
+    return float(np.min(room[ahead] / rate[ahead])) if np.any(ahead) else float("inf")
+
+
 def in_penalty(polygon: np.ndarray, p, band_width: float) -> bool:
     """True when p is in the penalty band or beyond the edge: signed distance < band_width."""
     return signed_distance(polygon, p) < band_width
