@@ -32,7 +32,10 @@ def test_a_disturbance_loads_from_yaml_with_its_defaults():
         ("{time: 1.0, duration: 0.1, force: [1, 0]}", r"disturbances\[0\]\.force must have 3"),
         ("{time: 1.0, force: [.nan, 0, 0]}", r"disturbances\[0\]\.force\[0\] must be"),
         ("{time: 1, force: [1, 0, 0], point: [0, 0, .inf]}", r"disturbances\[0\]\.point\[2\] must"),
-        ("{time: 1.0, force: [1, 0, 0], wrench: [0, 0, 0]}", r"bad scenario"),
+        (
+            "{time: 1.0, force: [1, 0, 0], wrench: [0, 0, 0]}",
+            r"unknown field 'disturbances\[0\]\.wrench' in section 'disturbances\[0\]'",
+        ),
     ],
 )
 def test_bad_disturbances_are_one_line_scenario_errors(item, message):

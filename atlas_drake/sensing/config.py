@@ -7,10 +7,17 @@ state, as before the sensors existed).
 """
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import ClassVar
 
-from atlas_drake.validation import Range, check_choice, check_ranges, positive
+from atlas_drake.validation import (
+    Range,
+    check,
+    check_choice,
+    check_ranges,
+    check_value,
+    positive,
+)
 
 SENSOR_MODES = ("noisy", "perfect")
 
@@ -55,6 +62,11 @@ class SensorsConfig:
     contact_force: float = 40.0  # a foot is in contact above this F/T normal force [N]
     velocity_cutoff: float = 100.0  # low-pass filter of the joint velocities [rad/s]
     imu_fusion: float = 20.0  # bandwidth of the odometry correction of the IMU velocity [rad/s]
+    # Sensing-to-actuation delay: each sensing instant the estimator gets the readings
+    # the instruments took ``latency`` earlier (the bus and the robot computer's
+    # filtering), so the torques solved at t act on the robot's state of t - latency.
+    # A whole multiple of plant_config.time_step (0: none) [s].
+    latency: float = 0.0
 
     RANGES: ClassVar[dict] = {
         "period": Range(1e-4, 0.01, "s"),
@@ -71,6 +83,7 @@ class SensorsConfig:
         "contact_force": positive(1000.0, "N"),
         "velocity_cutoff": positive(1e4, "rad/s"),
         "imu_fusion": positive(1e3, "rad/s"),
+        "latency": Range(0.0, 0.02, "s"),
     }
 
     def normal_force_noise(self) -> float:
@@ -83,3 +96,85 @@ class SensorsConfig:
         check_choice(f"{section}.mode", self.mode, SENSOR_MODES)
         check_ranges(section, self)
         return self
+
+
+#: Fault kinds -> the fields each needs besides ``kind`` and ``time`` (README "Sensor
+#: faults and latency"); every other field must be left out.
+FAULT_FIELDS = {
+    "gyro_bias": ("rate_deg_s",),
+    "gyro_drift": ("drift_deg_s2",),
+    "encoder_stuck": ("joint",),
+    "encoder_dropout": ("joint", "duration"),
+    "ft_dropout": ("side", "duration"),
+}
+FAULT_SIDES = ("left", "right")  # robot.contact.SIDES
+
+
+@dataclass
+class Fault:
+    """One instrument fault from ``time`` on (``sensing.sensors.Instruments``)::
+
+        faults:
+          - {kind: gyro_bias, time: 2.0, rate_deg_s: [0.5, 0, 0]}    # constant bias
+          - {kind: gyro_drift, time: 2.0, drift_deg_s2: [0, 0, 0.1]}  # bias (t - time) * drift
+          - {kind: encoder_stuck, time: 2.0, joint: l_leg_kny}       # holds its last reading
+          - {kind: encoder_dropout, time: 2.0, joint: l_leg_kny, duration: 0.5}
+          - {kind: ft_dropout, time: 3.0, side: left, duration: 0.5}
+
+    A dropout reads NaN (no value: the bus delivered nothing) while
+    ``time <= t < time + duration``; a stuck encoder repeats the reading it took before
+    ``time``, and its velocity reads 0 (the servo loop differentiates constant counts).
+    Only the fields of the fault's kind (``FAULT_FIELDS``) may be given.
+    """
+
+    kind: str = ""  # one of FAULT_FIELDS
+    time: float = 0.0  # start [s]
+    rate_deg_s: list[float] | None = None  # gyro_bias: bias of w_WP in P [deg/s]
+    drift_deg_s2: list[float] | None = None  # gyro_drift: growth of the bias [deg/s^2]
+    joint: str | None = None  # encoder_*: a joint name of the model (l_leg_kny, ...)
+    side: str | None = None  # ft_dropout: left or right
+    duration: float | None = None  # *_dropout: how long it reads nothing [s]
+
+    RANGES: ClassVar[dict] = {"time": Range(0.0, 3600.0, "s"), "duration": positive(3600.0, "s")}
+    #: Limits of the kind-specific fields.
+    VECTOR_LIMITS: ClassVar[dict] = {
+        "rate_deg_s": Range(-100.0, 100.0, "deg/s"),
+        "drift_deg_s2": Range(-10.0, 10.0, "deg/s^2"),
+    }
+
+    def validate(self, section: str) -> "Fault":
+        """Raise ScenarioError (one line, naming the field) on an entry that cannot be
+        used; return self. Joint names are checked against the model at build
+        (``sim.station.check_disturbance_bodies``)."""
+        check_choice(f"{section}.kind", self.kind, tuple(FAULT_FIELDS))
+        check_ranges(section, self)
+        needed = FAULT_FIELDS[self.kind]
+        for f in fields(self):
+            if f.name in ("kind", "time"):
+                continue
+            given = getattr(self, f.name) is not None
+            check(
+                given or f.name not in needed,
+                f"{section}.{f.name} is needed by kind {self.kind}",
+            )
+            check(
+                not given or f.name in needed,
+                f"{section}.{f.name} is not a field of kind {self.kind} "
+                f"(it takes {', '.join(('time', *needed))})",
+            )
+        for name, limit in self.VECTOR_LIMITS.items():
+            value = getattr(self, name)
+            if value is not None:
+                check(len(value) == 3, f"{section}.{name} must have 3 entries, got {len(value)}")
+                for k, v in enumerate(value):
+                    check_value(f"{section}.{name}[{k}]", v, limit)
+        if self.side is not None:
+            check_choice(f"{section}.side", self.side, FAULT_SIDES)
+        if self.joint is not None:
+            check(bool(self.joint), f"{section}.joint must be a joint name")
+        return self
+
+    @property
+    def end(self) -> float:
+        """When the fault ends [s] (inf for a bias, a drift or a stuck encoder)."""
+        return self.time + self.duration if self.duration is not None else math.inf

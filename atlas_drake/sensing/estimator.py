@@ -8,7 +8,9 @@ plant's step to the tick, before the planner and the controller read the estimat
 2. Joint positions from the encoders; joint velocities low-pass filtered (first order,
    ``velocity_cutoff``).
 3. Contact from the foot force-torque sensors: a foot whose normal force exceeds
-   ``contact_force`` stands. When a foot starts standing, its sole's position is
+   ``contact_force`` stands (a sensor that reads nothing, NaN, keeps its foot's last
+   contact, weighted as ``contact_force``; an encoder that reads nothing keeps the last
+   estimate of its joint). When a foot starts standing, its sole's position is
    anchored in the world where the current estimate puts it.
 4. Leg odometry: with the joints and R_WP, forward kinematics gives each standing
    sole's position p_PS and velocity relative to the pelvis; the pelvis is where the
@@ -139,6 +141,8 @@ class StateEstimator(NoWitnessLeafSystem):
         plant, ctx, ports = self._plant, self._context, self._ports
         q_j = ports["joint_positions"].Eval(context)
         v_meas = ports["joint_velocities"].Eval(context)
+        if np.isnan(q_j).any() or np.isnan(v_meas).any():  # an encoder reads nothing
+            q_j, v_meas = self._fill_dropouts(context, s, q_j, v_meas)
         s[_VJ] = v_meas if first else s[_VJ] + self._alpha_v * (v_meas - s[_VJ])
         q_WP = _unit_quaternion(ports["imu_orientation"].Eval(context))
         R_WP = _rotation_matrix(q_WP)
@@ -158,6 +162,8 @@ class StateEstimator(NoWitnessLeafSystem):
         for i, side in enumerate(SIDES):
             fz = wrenches[6 * i + 5]
             standing = fz > self._contact_force
+            if math.isnan(fz):  # the foot's F/T sensor reads nothing: keep its contact
+                standing, fz = s[12 + i] > 0.5, self._contact_force
             p_rel[side] = self._soles[side].CalcPoseInWorld(ctx).translation()
             if standing:
                 v_rel[side] = self._soles[side].CalcSpatialVelocityInWorld(ctx).translational()
@@ -181,6 +187,17 @@ class StateEstimator(NoWitnessLeafSystem):
         x[4:7] = s[_P]
         x[self._nq + 3 : self._nq + 6] = s[_V]
         return x
+
+    def _fill_dropouts(self, context, s, q_j, v_meas):
+        """Encoders that read nothing (NaN) keep the last estimate's position, and the
+        filtered velocity holds."""
+        last = context.get_discrete_state(self._estimate).get_value()
+        q_j, v_meas = q_j.copy(), v_meas.copy()
+        lost = np.isnan(q_j)
+        q_j[lost] = last[self._qi][lost]
+        lost = np.isnan(v_meas)
+        v_meas[lost] = s[_VJ][lost]
+        return q_j, v_meas
 
     def estimate_pose(self, context) -> RigidTransform:
         """X_WP of the current estimate in a (estimator) context."""

@@ -15,6 +15,7 @@ the sole's contact rectangle). Quaternions are (w, x, y, z).
 """
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.common import RandomDistribution
@@ -155,6 +156,7 @@ class Instruments(NoWitnessLeafSystem):
         config: SensorsConfig,
         time_step: float,
         nominal_plant: MultibodyPlant | None = None,
+        faults: list | tuple = (),
     ):
         super().__init__()
         self._plant, self._model = plant, model
@@ -204,27 +206,101 @@ class Instruments(NoWitnessLeafSystem):
         # Sampled in the SENSING phase (robot.cycle) as an unrestricted update, applied
         # before the estimator's discrete update of the same instant reads the outputs;
         # also at initialization, and as a forced update (tests).
-        self.DeclarePeriodicUnrestrictedUpdateEvent(
-            config.period, event_offset(config.period, time_step, SENSING), self._sample
-        )
-        self.DeclareInitializationUnrestrictedUpdateEvent(self._sample_readings)
+        offset = event_offset(config.period, time_step, SENSING)
+        self._faults = _compile_faults(faults, model.joint_names)
+        self._reading_slices, start = {}, 0
+        for name, size in READING_SIZES.items():
+            self._reading_slices[name] = slice(start, start + size)
+            start += size
+        self._lag = _latency_plan(config.latency, config.period, time_step)
+        if self._lag is None:  # no latency: each sensing instant reads and publishes
+            self.DeclarePeriodicUnrestrictedUpdateEvent(config.period, offset, self._sample)
+        else:
+            # The samples not yet published (oldest first), each the readings laid end
+            # to end (READING_SIZES' order); published ``latency`` after they were taken.
+            queue_length, take_lead = self._lag
+            self._queue = self.DeclareDiscreteState(queue_length * start)
+            self.DeclarePeriodicUnrestrictedUpdateEvent(config.period, offset, self._publish)
+            if take_lead > 0.0:  # taken between two sensing instants
+                self.DeclarePeriodicUnrestrictedUpdateEvent(
+                    config.period, offset - take_lead, self._take
+                )
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         self.DeclareForcedUnrestrictedUpdateEvent(self._sample_readings)
 
     def _sample(self, context, state):
         """A sensing instant: the readings, then one random-walk step of the drift."""
         self._sample_readings(context, state)
+        self._step_drift(context, state)
+        return EventStatus.Succeeded()
+
+    def _step_drift(self, context, state) -> None:
         noise = self._noise_port.Eval(context)[_SLICES["drift"]]
         drift = context.get_discrete_state(self._drift).get_value()
         state.get_mutable_discrete_state(self._drift).SetFromVector(
             drift + self._sigma["drift"] * noise
         )
+
+    def _initialize(self, context, state):
+        """The first sample (a stuck encoder repeats it)."""
+        return self._sample_readings(context, state, first=True)
+
+    def _sample_readings(self, context, state, first: bool = False):
+        """The readings at the context's inputs (the drift unchanged); with latency the
+        queue is filled with them too (the first ``latency`` reads the start)."""
+        readings = self._read(context, None if first else self._last_positions(context))
+        self._set_readings(state, readings)
+        if self._lag is not None:
+            flat = np.concatenate([readings[name] for name in READING_SIZES])
+            state.get_mutable_discrete_state(self._queue).SetFromVector(np.tile(flat, self._lag[0]))
         return EventStatus.Succeeded()
 
-    def _sample_readings(self, context, state):
-        """The readings at the context's inputs (the drift unchanged)."""
-        readings = {**self._body_readings(context), **self._foot_readings(context)}
+    def _set_readings(self, state, readings: dict) -> None:
         for name, index in self._readings.items():
             state.get_mutable_discrete_state(index).SetFromVector(readings[name])
+
+    def _read(self, context, last_q: np.ndarray | None) -> dict:
+        """The instruments' readings at the context's inputs and time, with the faults
+        active then (``last_q``: the encoders' previous reading, which a stuck one
+        repeats; None at the first sample)."""
+        readings = {**self._body_readings(context), **self._foot_readings(context)}
+        if self._faults:
+            apply_faults(readings, context.get_time(), self._faults, last_q)
+        return readings
+
+    def _last_positions(self, context) -> np.ndarray:
+        """The encoders' last reading taken (published or, with latency, queued)."""
+        if self._lag is None:
+            return context.get_discrete_state(self._readings["joint_positions"]).get_value()
+        queue = context.get_discrete_state(self._queue).get_value()
+        size = queue.size // self._lag[0]
+        return queue[queue.size - size :][self._reading_slices["joint_positions"]]
+
+    def _take(self, context, state):
+        """With latency: a sample into the queue (its oldest entry leaves)."""
+        self._push(context, state)
+        return EventStatus.Succeeded()
+
+    def _push(self, context, state) -> None:
+        readings = self._read(context, self._last_positions(context))
+        flat = np.concatenate([readings[name] for name in READING_SIZES])
+        queue = context.get_discrete_state(self._queue).get_value()
+        state.get_mutable_discrete_state(self._queue).SetFromVector(
+            np.concatenate([queue[flat.size :], flat])
+        )
+
+    def _publish(self, context, state):
+        """With latency, a sensing instant: the queue's oldest sample becomes the
+        readings (taken ``latency`` ago), then (latency a whole number of sensing
+        cycles) this instant's sample joins the queue; one step of the drift."""
+        queue = context.get_discrete_state(self._queue).get_value()
+        self._set_readings(
+            state,
+            {name: queue[sl] for name, sl in self._reading_slices.items()},
+        )
+        if self._lag[1] == 0.0:
+            self._push(context, state)
+        self._step_drift(context, state)
         return EventStatus.Succeeded()
 
     def _body_readings(self, context) -> dict:
@@ -259,6 +335,70 @@ class Instruments(NoWitnessLeafSystem):
             )
         wrenches += self._wrench_sigma * self._noise_port.Eval(context)[_SLICES["wrench"]]
         return {"foot_wrenches": wrenches, "foot_normal_forces": wrenches[[5, 11]]}
+
+
+def _latency_plan(latency: float, period: float, time_step: float):
+    """None without latency; else (the queue's length, how long before a sensing
+    instant its samples are taken [s]): with ``latency`` = m periods + r (r a whole
+    number of plant steps), samples are taken r before each sensing instant and
+    published m + 1 instants later (r = 0: at the instant, published m later)."""
+    if latency <= 0.0:
+        return None
+    steps, per = round(latency / time_step), round(period / time_step)
+    m, r = divmod(steps, per)
+    return (m + 1, r * time_step) if r else (m, 0.0)
+
+
+@dataclass(frozen=True)
+class _Fault:
+    """A fault in the instruments' terms: kind, [start, end) [s], the joint's index in
+    the actuator order or the side's index, the gyro's bias or drift [rad/s, rad/s^2]."""
+
+    kind: str
+    start: float
+    end: float
+    index: int = -1
+    vector: tuple = ()
+
+
+def _compile_faults(faults, joint_names) -> tuple:
+    out = []
+    for f in faults:
+        index = -1
+        if f.joint is not None:
+            index = list(joint_names).index(f.joint)
+        elif f.side is not None:
+            index = SIDES.index(f.side)
+        deg = f.rate_deg_s if f.kind == "gyro_bias" else f.drift_deg_s2
+        vector = tuple(np.radians(deg)) if deg is not None else ()
+        out.append(_Fault(f.kind, f.time, f.end, index, vector))
+    return tuple(out)
+
+
+def apply_faults(readings: dict, t: float, faults, last_q: np.ndarray | None) -> None:
+    """The faults active at ``t`` [s] applied to a sample's ``readings`` (in place; the
+    Instruments' output names): a gyro bias or drift added; a stuck encoder repeating
+    ``last_q`` (its velocity 0; with ``last_q`` None, the first sample, it keeps what it
+    reads); a dropout reading NaN (an encoder's position and velocity, a foot's wrench
+    and normal force) while ``start <= t < end``."""
+    for f in faults:
+        if not f.start - 1e-9 <= t < f.end - 1e-9:
+            continue
+        if f.kind == "gyro_bias":
+            readings["imu_angular_velocity"] = readings["imu_angular_velocity"] + f.vector
+        elif f.kind == "gyro_drift":
+            bias = np.asarray(f.vector) * (t - f.start)
+            readings["imu_angular_velocity"] = readings["imu_angular_velocity"] + bias
+        elif f.kind == "encoder_stuck":
+            if last_q is not None:
+                readings["joint_positions"][f.index] = last_q[f.index]
+            readings["joint_velocities"][f.index] = 0.0
+        elif f.kind == "encoder_dropout":
+            readings["joint_positions"][f.index] = np.nan
+            readings["joint_velocities"][f.index] = np.nan
+        elif f.kind == "ft_dropout":
+            readings["foot_wrenches"][6 * f.index : 6 * f.index + 6] = np.nan
+            readings["foot_normal_forces"] = readings["foot_wrenches"][[5, 11]]
 
 
 def _attitude_reading(q_WP: list, error: list) -> np.ndarray:
@@ -313,6 +453,7 @@ def add_sensors(
     config: SensorsConfig,
     time_step: float,
     nominal_plant: MultibodyPlant | None = None,
+    faults: list | tuple = (),
 ) -> Instruments:
     """Adds the IMU, the noise source and the ``Instruments`` (named ``instruments``),
     connected to the plant; returns the Instruments.
@@ -339,7 +480,7 @@ def add_sensors(
         "sensor_noise", RandomSource(RandomDistribution.kGaussian, NOISE_SIZE, config.period)
     )
     instruments = builder.AddNamedSystem(
-        "instruments", Instruments(plant, model, config, time_step, nominal_plant)
+        "instruments", Instruments(plant, model, config, time_step, nominal_plant, faults)
     )
     builder.Connect(
         plant.get_state_output_port(model.instance), instruments.GetInputPort("true_state")

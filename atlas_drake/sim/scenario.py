@@ -32,7 +32,7 @@ from atlas_drake.control.config import ControllerConfig
 from atlas_drake.planning.config import GaitConfig, LoadTransferConfig
 from atlas_drake.robot.joints import LINK_GROUPS
 from atlas_drake.safety.config import SafetyConfig
-from atlas_drake.sensing.config import SensorsConfig
+from atlas_drake.sensing.config import Fault, SensorsConfig
 from atlas_drake.sim.disturbances import Disturbance
 from atlas_drake.validation import Range, ScenarioError, check, check_ranges, check_value, positive
 
@@ -126,6 +126,7 @@ class Scenario:
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     gait: GaitConfig = field(default_factory=GaitConfig)
     disturbances: list[Disturbance] = field(default_factory=list)  # pushes (sim.disturbances)
+    faults: list[Fault] = field(default_factory=list)  # instrument faults (sensing.config.Fault)
     stand_duration: float = 10.0  # length of a standing simulation [s]
     publish_period: float = 0.01  # logging period of the traces [s]
     # Meshcat (Drake's ``ApplyVisualizationConfig``): the illustration geometry recorded
@@ -176,6 +177,8 @@ class Scenario:
         self.gait.validate()
         for i, disturbance in enumerate(self.disturbances):
             disturbance.validate(f"disturbances[{i}]")
+        for i, fault in enumerate(self.faults):
+            fault.validate(f"faults[{i}]")
         step = self.plant_config.time_step
         check(
             _is_multiple(self.safety.update_period, step),
@@ -195,6 +198,16 @@ class Scenario:
             not noisy or _is_multiple(period, step),
             f"sensors.period ({period:g} s) must be a whole multiple of "
             f"plant_config.time_step ({step:g} s)",
+        )
+        latency = self.sensors.latency
+        check(
+            latency == 0.0 or _is_multiple(latency, step),
+            f"sensors.latency ({latency:g} s) must be a whole multiple of "
+            f"plant_config.time_step ({step:g} s)",
+        )
+        check(
+            not (self.faults or latency) or noisy,
+            "faults and sensors.latency need the instruments (sensors.mode: noisy)",
         )
         check(
             not qp or _is_multiple(solve, step),
@@ -339,6 +352,11 @@ def check_field_names(tree: dict, schema=Scenario, section: str = "") -> None:
         if isinstance(value, dict) and isinstance(kind, type):
             if is_dataclass(kind) or hasattr(kind, "__fields__"):
                 check_field_names(value, kind, where)
+        elif isinstance(value, list) and get_origin(kind) is list:
+            item = get_args(kind)[0]
+            for i, entry in enumerate(value):
+                if isinstance(entry, dict) and is_dataclass(item):
+                    check_field_names(entry, item, f"{where}[{i}]")
         elif isinstance(value, dict) and get_origin(kind) is dict:
             item = get_args(kind)[1]
             for name, entry in value.items():

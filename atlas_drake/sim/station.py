@@ -15,6 +15,7 @@ support. Every other (vector) output port of the source is logged under its name
 system and smoother).
 """
 
+import difflib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -114,15 +115,22 @@ def _add_world(plant: MultibodyPlant, scenario: Scenario, with_ground: bool = Tr
 def check_disturbance_bodies(scenario: Scenario) -> None:
     """ScenarioError (one line) when a disturbance pushes a body the simulated plant does
     not have, found before anything is simulated (or pre-trained): the plant of the
-    scenario's world is built on its own (no geometry: a few milliseconds) and asked."""
-    if not scenario.disturbances:
+    scenario's world is built on its own (no geometry: a few milliseconds) and asked.
+    The faults' joints are checked there too (``faults[i].joint``: a joint of the model)."""
+    if not scenario.disturbances and not any(f.joint is not None for f in scenario.faults):
         return
     plant = MultibodyPlant(scenario.plant_config.time_step)
-    _add_world(plant, scenario, with_ground=False)  # the ground is geometry, no body
+    model = _add_world(plant, scenario, with_ground=False)  # the ground is geometry, no body
     plant.Finalize()
+    model.finalize(plant)  # its joint names
     message = check_bodies(plant, scenario.disturbances)
     if message is not None:
         raise ScenarioError(message)
+    for i, fault in enumerate(scenario.faults):
+        if fault.joint is not None and fault.joint not in model.joint_names:
+            close = difflib.get_close_matches(fault.joint, model.joint_names, n=1)
+            hint = f": did you mean {close[0]}?" if close else ""
+            raise ScenarioError(f"faults[{i}].joint: the model has no joint {fault.joint!r}{hint}")
 
 
 def build_station(
@@ -259,7 +267,7 @@ def _add_sensing(builder, plant, control_plant, model, q_nominal, scenario: Scen
             None,
         )
     dt = scenario.plant_config.time_step
-    instruments = add_sensors(builder, plant, model, config, dt, control_plant)
+    instruments = add_sensors(builder, plant, model, config, dt, control_plant, scenario.faults)
     x0 = np.concatenate([q_nominal, np.zeros(plant.num_velocities())])
     estimator = builder.AddNamedSystem(
         "estimator",
