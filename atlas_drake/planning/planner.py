@@ -36,6 +36,7 @@ from atlas_drake.robot.systems import NoWitnessLeafSystem
 from atlas_drake.safety.config import SafetyConfig
 from atlas_drake.safety.status import SAFETY_STATUS_NAMES
 from atlas_drake.safety.system import SafetyStatus
+from atlas_drake.sensing.fault_monitor import message as fault_message
 
 #: The ``planner_status`` vector by name: ``PlannerStatus(vector).steps_completed``.
 PlannerStatus = namedview("PlannerStatus", PLANNER_STATUS_NAMES)
@@ -111,6 +112,9 @@ class GaitPlanner(NoWitnessLeafSystem):
     - ``safety_status`` (``len(SAFETY_STATUS_NAMES)``): the safety system's status.
     - ``foot_normal_forces`` (2): the ground's normal force on the left and the right
       foot [N] (from the foot force-torque sensors, or exact): for touch-down.
+    - ``sensor_fault`` (3, optional: may be left unconnected): the
+      ``sensing.monitor.FaultMonitor``'s [code, index, since]; on a fault the planner
+      stops (STOPPED, the commanded posture held) with the fault as its message.
 
     Output ports (from the state: no direct feedthrough):
     - ``proposed_joint_targets`` (60): q_d then v_d of the 30 joints, actuator order
@@ -156,6 +160,7 @@ class GaitPlanner(NoWitnessLeafSystem):
         self._state_port = self.DeclareVectorInputPort("estimated_state", nx)
         self._status_port = self.DeclareVectorInputPort("safety_status", len(SAFETY_STATUS_NAMES))
         self._forces_port = self.DeclareVectorInputPort("foot_normal_forces", 2)
+        self._fault_port = self.DeclareVectorInputPort("sensor_fault", 3)
         self._plan = self.DeclareAbstractState(
             AbstractValue.Make(Plan(GaitPhase.SETTLE, np.array(q_nominal), np.zeros(n)))
         )
@@ -261,6 +266,11 @@ class GaitPlanner(NoWitnessLeafSystem):
         learners = state.get_mutable_abstract_state(int(self._learners)).get_mutable_value()
         # A new plan value: the one in the context is never modified in place.
         plan = copy.copy(self.plan(context))
+        if plan.phase != GaitPhase.STOPPED and self._fault_port.HasValue(context):
+            code, index, since = self._fault_port.Eval(context)
+            if code > 0.5:  # an instrument the walk cannot trust: stop and stand
+                names = self._model.joint_names
+                self._cycle.stop(plan, t, fault_message(code, index, since, names))
         try:
             self._cycle.advance(
                 plan,

@@ -30,10 +30,12 @@ import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import EventStatus
 
 from atlas_drake.robot.contact import SIDES
 from atlas_drake.robot.cycle import SENSING, event_offset
+from atlas_drake.robot.joints import JOINT_GROUPS
 from atlas_drake.robot.model import AtlasModel
 from atlas_drake.robot.systems import NoWitnessLeafSystem
 from atlas_drake.sensing.config import SensorsConfig
@@ -99,6 +101,15 @@ class StateEstimator(NoWitnessLeafSystem):
                 ("foot_wrenches", 12),
             )
         }
+        # Optional (may be left unconnected): the FaultMonitor's flags of the encoders
+        # not to trust.
+        self._faults_port = self.DeclareVectorInputPort("encoder_faults", n)
+        self._leg_side = {
+            i: side
+            for i, name in enumerate(model.joint_names)
+            for side, group in (("left", "left_leg"), ("right", "right_leg"))
+            if JOINT_GROUPS[group](name)
+        }
         self._state = self.DeclareDiscreteState(self._initial_state(self._x0))
         # The output starts at x0 (other systems' initialization events read it).
         self._estimate = self.DeclareDiscreteState(self._x0.copy())
@@ -158,6 +169,7 @@ class StateEstimator(NoWitnessLeafSystem):
         x[self._nq : self._nq + 3] = w_W
         x[self._nq + self._vi] = s[_VJ]
         plant.SetPositionsAndVelocities(ctx, x)
+        faulty = self._faulty_leg_joints(context)
         p_rel, v_rel, weight = {}, {}, {}
         for i, side in enumerate(SIDES):
             fz = wrenches[6 * i + 5]
@@ -171,6 +183,9 @@ class StateEstimator(NoWitnessLeafSystem):
                 if s[12 + i] < 0.5 or first:  # touched down: anchor it where it is now
                     s[_ANCHORS[side]] = s[_P] + p_rel[side]
             s[12 + i] = 1.0 if standing else 0.0
+        if faulty and len(weight) == 2:  # the pelvis from the leg whose encoders read
+            for side in faulty:
+                weight.pop(side, None)
 
         v_pred = s[_V] + self._dt * a_W
         if weight:
@@ -184,9 +199,48 @@ class StateEstimator(NoWitnessLeafSystem):
             s[_P] = s[_P] + self._dt * s[_V]
         if first:
             s[_V] = 0.0
+        for side, joints in faulty.items():
+            if weight and side not in weight and s[12 + SIDES.index(side)] > 0.5:
+                self._close_the_chain(context, x, s, side, joints)
         x[4:7] = s[_P]
         x[self._nq + 3 : self._nq + 6] = s[_V]
         return x
+
+    def _faulty_leg_joints(self, context) -> dict:
+        """side -> the leg joints (actuator indices) whose encoders the FaultMonitor
+        flags ({} when none, or the port is not connected)."""
+        if not self._faults_port.HasValue(context):
+            return {}
+        flags = self._faults_port.Eval(context)
+        out = {}
+        for i in np.flatnonzero(flags > 0.5):
+            if int(i) in self._leg_side:
+                out.setdefault(self._leg_side[int(i)], []).append(int(i))
+        return out
+
+    def _close_the_chain(self, context, x, s, side, joints) -> None:
+        """A standing leg with an encoder not to trust, the pelvis placed by the other
+        leg: its joints are where its sole stays on its anchor (the closed kinematic
+        chain; a few Gauss-Newton steps from the last estimate, ``x`` changed in place:
+        the joints' positions and their velocities by difference)."""
+        plant, ctx = self._plant, self._context
+        last = context.get_discrete_state(self._estimate).get_value()
+        qi = [self._qi[j] for j in joints]
+        vi = [self._vi[j] for j in joints]
+        x[qi] = last[qi]
+        target = s[_ANCHORS[side]] - s[_P]  # the sole relative to the pelvis, in W
+        frame, world = self._soles[side], plant.world_frame()
+        for _ in range(3):
+            plant.SetPositions(ctx, x[: self._nq])
+            error = target - frame.CalcPoseInWorld(ctx).translation()
+            J = plant.CalcJacobianTranslationalVelocity(
+                ctx, JacobianWrtVariable.kV, frame, np.zeros(3), world, world
+            )[:, vi]
+            step = np.linalg.lstsq(J, error, rcond=1e-3)[0]
+            x[qi] += np.clip(step, -0.2, 0.2)
+        v = (x[qi] - last[qi]) / self._dt
+        s[_VJ][joints] = v
+        x[[self._nq + k for k in vi]] = v
 
     def _fill_dropouts(self, context, s, q_j, v_meas):
         """Encoders that read nothing (NaN) keep the last estimate's position, and the

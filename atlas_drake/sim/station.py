@@ -34,6 +34,7 @@ from atlas_drake.control.whole_body_qp import WholeBodyQpController
 from atlas_drake.robot.contact import SupportMode
 from atlas_drake.robot.model import AtlasModel, add_atlas, add_payload, nominal_posture
 from atlas_drake.sensing.estimator import StateEstimator
+from atlas_drake.sensing.monitor import FaultMonitor
 from atlas_drake.sensing.sensors import TrueFootForces, add_sensors
 from atlas_drake.sim.disturbances import DisturbanceSource, check_bodies
 from atlas_drake.sim.scenario import Scenario, ScenarioError
@@ -186,6 +187,25 @@ def build_station(
         builder.Connect(estimated, source.GetInputPort("estimated_state"))
     if source.HasInputPort("foot_normal_forces"):
         builder.Connect(foot_forces, source.GetInputPort("foot_normal_forces"))
+    if estimator is not None and source.HasInputPort("sensor_fault"):
+        monitor = builder.AddNamedSystem(
+            "fault_monitor",
+            FaultMonitor(
+                len(model.joint_names),
+                control_plant.CalcTotalMass(control_plant.CreateDefaultContext()) * 9.81,
+                scenario.sensors.period,
+                scenario.plant_config.time_step,
+            ),
+        )
+        instruments = builder.GetSubsystemByName("instruments")
+        for name in ("joint_positions", "joint_velocities", "foot_normal_forces"):
+            builder.Connect(instruments.GetOutputPort(name), monitor.GetInputPort(name))
+        builder.Connect(
+            monitor.GetOutputPort("encoder_faults"), estimator.GetInputPort("encoder_faults")
+        )
+        for name in ("desired_state", "support_mode"):
+            builder.Connect(source.GetOutputPort(name), monitor.GetInputPort(name))
+        builder.Connect(monitor.GetOutputPort("sensor_fault"), source.GetInputPort("sensor_fault"))
     if source.HasInputPort("contact_results"):
         builder.Connect(
             plant.get_contact_results_output_port(), source.GetInputPort("contact_results")
@@ -275,7 +295,8 @@ def _add_sensing(builder, plant, control_plant, model, q_nominal, scenario: Scen
     )
     for i in range(estimator.num_input_ports()):
         name = estimator.get_input_port(i).get_name()
-        builder.Connect(instruments.GetOutputPort(name), estimator.get_input_port(i))
+        if instruments.HasOutputPort(name):  # encoder_faults: the FaultMonitor's
+            builder.Connect(instruments.GetOutputPort(name), estimator.get_input_port(i))
     return (
         estimator.GetOutputPort("estimated_state"),
         instruments.GetOutputPort("foot_normal_forces"),

@@ -193,7 +193,8 @@ def _make_meshcat(wanted: bool, live: bool):
 
 
 class _Monitor:
-    """Ends the simulation on a fall, a planner stop, or STAND_HOLD after STAND;
+    """Ends the simulation on a fall, a planner stop (a sensor fault's STAND_HOLD after
+    it), or STAND_HOLD after STAND;
     draws the progress bar."""
 
     def __init__(self, station, planner, safety, duration, progress: bool, steps: int):
@@ -218,6 +219,12 @@ class _Monitor:
             return fell
         if plan.phase == GaitPhase.STOPPED:
             self.reason = f"planner stopped: {plan.message}"
+            # A sensor fault stops a walk that could go on standing: it stands
+            # STAND_HOLD first, to show it does (a fall in that time is the end reason).
+            if plan.message.startswith("sensor fault") and t < plan.phase_start + STAND_HOLD:
+                return EventStatus.DidNothing()
+            if plan.message.startswith("sensor fault"):
+                self.reason += f"; stood {STAND_HOLD:g} s"
             return EventStatus.ReachedTermination(self._diagram, self.reason)
         if plan.phase == GaitPhase.STAND:
             self._stand_since = t if self._stand_since is None else self._stand_since

@@ -18,7 +18,8 @@ from atlas_drake.sim.station import Parts, TargetFactory
 def walk_targets(agents: dict, rng: np.random.Generator) -> TargetFactory:
     """The walk's target source: planner, safety system and smoother in one Diagram.
 
-    Inputs ``estimated_state``, ``foot_normal_forces`` (planner), ``contact_results``
+    Inputs ``estimated_state``, ``foot_normal_forces``, ``sensor_fault`` (planner),
+    ``contact_results``
     (safety: the body-contact fall check); outputs ``desired_state``,
     ``desired_acceleration`` (smoother), ``support_mode``, ``planner_status``
     (planner), ``safety_status``, ``approved_joint_targets`` (safety system) and
@@ -88,6 +89,7 @@ def walk_targets(agents: dict, rng: np.random.Generator) -> TargetFactory:
         builder.ConnectInput("estimated_state", safety.GetInputPort("estimated_state"))
         builder.ConnectInput("estimated_state", smoother.GetInputPort("estimated_state"))
         builder.ExportInput(planner.GetInputPort("foot_normal_forces"), "foot_normal_forces")
+        builder.ExportInput(planner.GetInputPort("sensor_fault"), "sensor_fault")
         builder.ExportInput(safety.GetInputPort("contact_results"), "contact_results")
         builder.ExportOutput(smoother.GetOutputPort("desired_state"), "desired_state")
         builder.ExportOutput(smoother.GetOutputPort("desired_acceleration"), "desired_acceleration")
