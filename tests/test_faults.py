@@ -3,6 +3,7 @@
 Instruments system alone: FixValue inputs, a Simulator over it), the fault detectors on
 synthetic sequences, and one short walk with a stuck encoder."""
 
+import json
 import subprocess
 import sys
 
@@ -205,3 +206,195 @@ def test_latency_delays_the_readings_by_its_plant_steps(atlas, latency):
     for tick, value in read.items():
         expected = tick - 1 - lag  # the state the last step before the tick gave, lag ago
         assert value == pytest.approx(max(expected, 0.0) if expected >= 1 else 0.0), (tick, read)
+
+
+# ---------------------------------------------------------------- the detectors
+RESOLUTION, ENCODER_NOISE, VELOCITY_NOISE = 2 * np.pi / 2**16, 5e-5, 0.01
+N_JOINTS, WEIGHT = 30, 1500.0  # [-], [N]
+
+
+def _walk_like_readings(rng, cycles=300, period=PERIOD):
+    """Synthetic readings of a moving robot: each joint a slow sinusoid (some still),
+    read with the instruments' noise and quantisation; the command is the truth."""
+    t = np.arange(cycles) * period
+    amplitude = np.where(np.arange(N_JOINTS) % 3 == 0, 0.0, 0.2)  # every third joint still
+    q_true = amplitude * np.sin(2 * np.pi * 0.5 * t[:, None] + np.arange(N_JOINTS))
+    v_true = (
+        amplitude * 2 * np.pi * 0.5 * np.cos(2 * np.pi * 0.5 * t[:, None] + np.arange(N_JOINTS))
+    )
+    q_read = RESOLUTION * np.rint(
+        (q_true + ENCODER_NOISE * rng.standard_normal(q_true.shape)) / RESOLUTION
+    )
+    v_read = v_true + VELOCITY_NOISE * rng.standard_normal(v_true.shape)
+    return t, q_read, q_true.copy(), v_read
+
+
+def _scan(t, q_read, q_cmd, forces, stance, v_read, config=None):
+    """The first fault of each growing window (as the monitor asks, cycle by cycle)."""
+    from atlas_drake.sensing.fault_monitor import DetectorConfig, first_fault
+
+    config = config or DetectorConfig()
+    for k in range(1, len(t) + 1):
+        lo = max(0, k - 40)
+        found = first_fault(
+            t[lo:k],
+            q_read[lo:k],
+            q_cmd[lo:k],
+            forces[lo:k],
+            stance[lo:k],
+            WEIGHT,
+            None if v_read is None else v_read[lo:k],
+            config,
+        )
+        if found is not None:
+            return k - 1, found
+    return None, None
+
+
+def _standing_forces(cycles, rng):
+    forces = np.full((cycles, 2), WEIGHT / 2) + 0.5 * rng.standard_normal((cycles, 2))
+    return forces, np.ones((cycles, 2), bool)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_the_detectors_stay_quiet_on_normal_noisy_readings(seed):
+    rng = np.random.default_rng(seed)
+    t, q_read, q_cmd, v_read = _walk_like_readings(rng)
+    forces, stance = _standing_forces(len(t), rng)
+    # single support on the left for a while: the right foot reads noise around 0
+    forces[100:200] = [WEIGHT, 0.0] + 0.5 * rng.standard_normal((100, 2))
+    stance[100:200] = [True, False]
+    # double support with the CoM over the left foot (about to lift the right)
+    forces[200:250] = [WEIGHT - 3.0, 3.0] + 0.5 * rng.standard_normal((50, 2))
+    assert _scan(t, q_read, q_cmd, forces, stance, v_read) == (None, None)
+
+
+def test_the_detectors_stay_quiet_on_noise_free_readings_of_a_still_robot():
+    rng = np.random.default_rng(0)
+    cycles = 200
+    t = np.arange(cycles) * PERIOD
+    q = np.tile(rng.uniform(-1, 1, N_JOINTS), (cycles, 1))  # frozen: noise-free, still
+    v = 1e-9 * rng.standard_normal((cycles, N_JOINTS))  # a simulated joint's last digits
+    q_cmd = q + 0.01  # standing a little off its command, as a held joint does
+    forces, stance = _standing_forces(cycles, rng)
+    assert _scan(t, q, q_cmd, forces, stance, v) == (None, None)
+
+
+def test_a_stuck_encoder_is_found_by_its_frozen_counts_within_the_frozen_window():
+    from atlas_drake.sensing.fault_monitor import ENCODER_STUCK, message
+
+    rng = np.random.default_rng(1)
+    t, q_read, q_cmd, v_read = _walk_like_readings(rng)
+    forces, stance = _standing_forces(len(t), rng)
+    joint = 3  # a still joint: only the frozen counts can tell
+    q_read[120:, joint] = q_read[119, joint]
+    v_read[120:, joint] = 0.0
+    k, found = _scan(t, q_read, q_cmd, forces, stance, v_read)
+    assert found.code == ENCODER_STUCK and found.index == joint
+    # since: the first repeat of the frozen count (a still joint's count may repeat
+    # by itself a few cycles before)
+    assert 120 <= k <= 124 and t[110] <= found.since <= t[120]
+    names = [f"j{i}" for i in range(N_JOINTS)]
+    assert message(found.code, found.index, 1.2, names) == (
+        "sensor fault: encoder j3 stuck since 1.20 s"
+    )
+
+
+def test_a_stuck_encoder_of_a_commanded_joint_is_found_without_its_velocity():
+    rng = np.random.default_rng(2)
+    t, q_read, q_cmd, v_read = _walk_like_readings(rng)
+    forces, stance = _standing_forces(len(t), rng)
+    joint = 4  # moving 0.2 rad at 0.5 Hz: 0.06 rad in a window
+    q_read[150:, joint] = q_read[149, joint]
+    k, found = _scan(t, q_read, q_cmd, forces, stance, None)
+    assert found.index == joint and 150 <= k <= 160
+
+
+def test_a_lost_encoder_and_a_lost_or_flat_force_sensor_are_found():
+    from atlas_drake.sensing.fault_monitor import ENCODER_LOST, FT_DEAD, FT_LOST
+
+    rng = np.random.default_rng(3)
+    t, q_read, q_cmd, v_read = _walk_like_readings(rng, cycles=100)
+    forces, stance = _standing_forces(len(t), rng)
+    q_nan = q_read.copy()
+    q_nan[50:, 7] = np.nan
+    k, found = _scan(t, q_nan, q_cmd, forces, stance, v_read)
+    assert (found.code, found.index, k, found.since) == (ENCODER_LOST, 7, 52, t[50])
+    f_nan = forces.copy()
+    f_nan[60:, 1] = np.nan
+    k, found = _scan(t, q_read, q_cmd, f_nan, stance, v_read)
+    assert (found.code, found.index, k) == (FT_LOST, 1, 62)
+    # single support on the left from cycle 40; its sensor reads flat zero from 70
+    f_flat, s_single = forces.copy(), stance.copy()
+    f_flat[40:] = [WEIGHT, 0.0]
+    s_single[40:] = [True, False]
+    f_flat[70:, 0] = 0.0
+    k, found = _scan(t, q_read, q_cmd, f_flat, s_single, v_read)
+    assert (found.code, found.index) == (FT_DEAD, 0) and 70 <= k <= 80
+    # in double support a flat foot whose weight the other carries is not a fault
+    f_other = forces.copy()
+    f_other[30:] = [0.0, WEIGHT]
+    assert _scan(t, q_read, q_cmd, f_other, stance, v_read) == (None, None)
+    # ... but a flat foot while the weight is missing is
+    f_missing = forces.copy()
+    f_missing[30:, 0] = 0.0
+    k, found = _scan(t, q_read, q_cmd, f_missing, stance, v_read)
+    assert (found.code, found.index) == (FT_DEAD, 0)
+
+
+# ---------------------------------------------------------------- the estimator
+def test_the_estimator_keeps_its_last_estimate_of_a_joint_that_reads_nothing(atlas):
+    from tests.test_sensing import _estimator, _steps
+
+    dut, ctx = _estimator(atlas)
+    before = _steps(dut, ctx, 3).copy()
+    q = atlas.q_nominal[atlas.model.q_index].copy()
+    q[5] = np.nan
+    v = np.zeros(30)
+    v[5] = np.nan
+    dut.GetInputPort("joint_positions").FixValue(ctx, q)
+    dut.GetInputPort("joint_velocities").FixValue(ctx, v)
+    wrenches = np.zeros(12)
+    wrenches[5], wrenches[11] = np.nan, 860.0  # the left F/T sensor reads nothing
+    dut.GetInputPort("foot_wrenches").FixValue(ctx, wrenches)
+    after = _steps(dut, ctx, 3)
+    assert np.isfinite(after).all()
+    np.testing.assert_allclose(after, before, atol=1e-6)  # still standing where it was
+    np.testing.assert_array_equal(ctx.get_discrete_state(0).get_value()[12:14], [1.0, 1.0])
+
+
+# ---------------------------------------------------------------- a walk
+@pytest.mark.slow
+def test_a_walk_with_an_encoder_stuck_early_stops_standing_and_names_it(tmp_path):
+    text = "faults: [{kind: encoder_stuck, time: 1.0, joint: r_leg_hpy}]"
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "atlas_drake.run",
+            "--steps",
+            "2",
+            "--seed",
+            "0",
+            "--scenario-text",
+            text,
+            "--out",
+            str(tmp_path / "r"),
+            "--quiet",
+            "--no-replay",
+            "--no-plots",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert result.returncode in (0, 1), result.stderr
+    summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert not summary["fell"], summary["end_reason"]
+    assert summary["end_reason"].startswith(
+        "planner stopped: sensor fault: encoder r_leg_hpy stuck since 1.0"
+    ), summary["end_reason"]
+    assert summary["end_reason"].endswith("stood 1 s")
+    stopped = [p for p in summary["phases"] if p["phase"] == "STOPPED"]
+    assert stopped and summary["sim_time_s"] >= stopped[0]["t"] + 1.0  # it stood that long
+    assert summary["estimate_position_error_max_m"] < 0.01  # the chain closed on the joint

@@ -271,6 +271,7 @@ class GaitPlanner(NoWitnessLeafSystem):
             if code > 0.5:  # an instrument the walk cannot trust: stop and stand
                 names = self._model.joint_names
                 self._cycle.stop(plan, t, fault_message(code, index, since, names))
+                self._cycle.log_phase(plan, t)
         try:
             self._cycle.advance(
                 plan,

@@ -17,8 +17,9 @@ once a sensing cycle, the tests call them on synthetic sequences).
   under ``share`` of it (the weight the dead foot carries is missing).
 
 A detection is a ``SensorFault``: its code (``FAULT_CODES``), the joint's or the side's
-index and the time the fault was first seen (the window's start: the stuck reading's
-first sample, the first NaN) [s]; ``message`` gives the end reason.
+index and the time the fault was first seen (a stuck reading's first repeat, which
+for a joint held still may be a natural repeat of its last count a few cycles before;
+the first NaN; a flat reading's window start) [s]; ``message`` gives the end reason.
 """
 
 from dataclasses import dataclass
@@ -48,7 +49,9 @@ class DetectorConfig:
     error: float = 0.1
     lost_cycles: int = 3  # NaN readings in a row that make a lost sensor [-]
     flat_force: float = 5.0  # |f_z| under this is no load [N]
-    share: float = 0.3  # of the robot's weight a standing foot set carries at least [-]
+    # Of the robot's weight the standing feet's readings sum to at least (a static gait:
+    # the CoM's vertical acceleration is a few percent of g) [-].
+    share: float = 0.7
 
 
 @dataclass(frozen=True)
