@@ -398,3 +398,30 @@ def test_a_walk_with_an_encoder_stuck_early_stops_standing_and_names_it(tmp_path
     stopped = [p for p in summary["phases"] if p["phase"] == "STOPPED"]
     assert stopped and summary["sim_time_s"] >= stopped[0]["t"] + 1.0  # it stood that long
     assert summary["estimate_position_error_max_m"] < 0.01  # the chain closed on the joint
+
+
+def test_the_estimator_predicts_across_the_latency(atlas):
+    """With ``latency`` the estimate is carried on at its velocities by that much: a
+    joint read at q moving at v is estimated at q + latency v."""
+    from atlas_drake.sensing.estimator import StateEstimator
+    from tests.test_sensing import _steps
+
+    latency = 0.01
+    dut = StateEstimator(atlas.plant, atlas.model, SensorsConfig(latency=latency), _x0(atlas), DT)
+    ctx = dut.CreateDefaultContext()
+    qi = atlas.model.q_index
+    v = np.zeros(30)
+    v[2] = 0.5  # [rad/s]
+    for name, value in (
+        ("joint_positions", atlas.q_nominal[qi]),
+        ("joint_velocities", v),
+        ("imu_angular_velocity", np.zeros(3)),
+        ("imu_linear_acceleration", [0.0, 0.0, 9.81]),
+        ("imu_orientation", atlas.q_nominal[:4]),
+        ("foot_wrenches", np.r_[np.zeros(5), 860.0, np.zeros(5), 860.0]),
+    ):
+        dut.GetInputPort(name).FixValue(ctx, value)
+    x = _steps(dut, ctx, 200)  # the velocity filter settled
+    q_est = x[qi]
+    assert q_est[2] == pytest.approx(atlas.q_nominal[qi[2]] + latency * 0.5, rel=1e-9)
+    np.testing.assert_allclose(np.delete(q_est, 2), np.delete(atlas.q_nominal[qi], 2))

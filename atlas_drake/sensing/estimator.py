@@ -89,6 +89,7 @@ class StateEstimator(NoWitnessLeafSystem):
         self._alpha_v = wc_dt / (1.0 + wc_dt)  # first-order low-pass, discretised
         self._k_fuse = min(1.0, self._dt * config.imu_fusion)
         self._x0 = np.array(x0, dtype=float)
+        self._latency = float(config.latency)  # made up by prediction (``_predict``)
         n = len(model.joint_names)
         self._ports = {
             name: self.DeclareVectorInputPort(name, size)
@@ -142,6 +143,8 @@ class StateEstimator(NoWitnessLeafSystem):
     def _update(self, context, discrete_state):
         s = context.get_discrete_state(self._state).get_value().copy()
         x = self._odometry(context, s, first=False)
+        if self._latency > 0.0:
+            x = self._predict(x, self._latency)
         discrete_state.get_mutable_vector(self._state).SetFromVector(s)
         discrete_state.get_mutable_vector(self._estimate).SetFromVector(x)
         return EventStatus.Succeeded()
@@ -204,6 +207,22 @@ class StateEstimator(NoWitnessLeafSystem):
                 self._close_the_chain(context, x, s, side, joints)
         x[4:7] = s[_P]
         x[self._nq + 3 : self._nq + 6] = s[_V]
+        return x
+
+    def _predict(self, x: np.ndarray, horizon: float) -> np.ndarray:
+        """The estimate ``x`` (of the readings' instant) carried ``horizon`` [s] on at its
+        velocities: the readings' latency made up (positions only; a constant-velocity
+        prediction, as a robot does for its known sensing delay)."""
+        x = x.copy()
+        nq = self._nq
+        w_W = x[nq : nq + 3]
+        angle = float(np.linalg.norm(w_W)) * horizon
+        if angle > 0.0:
+            axis = w_W / np.linalg.norm(w_W)
+            turn = Quaternion(np.concatenate([[math.cos(angle / 2)], math.sin(angle / 2) * axis]))
+            x[:4] = (turn.multiply(Quaternion(_unit_quaternion(x[:4])))).wxyz()
+        x[4:7] += horizon * x[nq + 3 : nq + 6]
+        x[self._qi] += horizon * x[nq + self._vi]
         return x
 
     def _faulty_leg_joints(self, context) -> dict:
