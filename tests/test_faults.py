@@ -366,7 +366,9 @@ def test_the_estimator_keeps_its_last_estimate_of_a_joint_that_reads_nothing(atl
 # ---------------------------------------------------------------- a walk
 @pytest.mark.slow
 def test_a_walk_with_an_encoder_stuck_early_stops_standing_and_names_it(tmp_path):
-    text = "faults: [{kind: encoder_stuck, time: 1.0, joint: r_leg_hpy}]"
+    """The stance knee sticks in the first swing (1.77 to 4.2 s): the robot stops on
+    one foot, that knee estimated from its level sole, and stands."""
+    text = "faults: [{kind: encoder_stuck, time: 2.0, joint: r_leg_kny}]"
     result = subprocess.run(
         [
             sys.executable,
@@ -392,12 +394,12 @@ def test_a_walk_with_an_encoder_stuck_early_stops_standing_and_names_it(tmp_path
     summary = json.loads((tmp_path / "r" / "summary.json").read_text())
     assert not summary["fell"], summary["end_reason"]
     assert summary["end_reason"].startswith(
-        "planner stopped: sensor fault: encoder r_leg_hpy stuck since 1.0"
+        "planner stopped: sensor fault: encoder r_leg_kny stuck since 2.0"
     ), summary["end_reason"]
     assert summary["end_reason"].endswith("stood 1 s")
     stopped = [p for p in summary["phases"] if p["phase"] == "STOPPED"]
     assert stopped and summary["sim_time_s"] >= stopped[0]["t"] + 1.0  # it stood that long
-    assert summary["estimate_position_error_max_m"] < 0.01  # the chain closed on the joint
+    assert summary["estimate_position_error_max_m"] < 0.01  # the knee found from the sole
 
 
 def test_the_estimator_predicts_across_the_latency(atlas):

@@ -173,6 +173,12 @@ class StateEstimator(NoWitnessLeafSystem):
         x[self._nq + self._vi] = s[_VJ]
         plant.SetPositionsAndVelocities(ctx, x)
         faulty = self._faulty_leg_joints(context)
+        for side, joints in faulty.items():  # a standing sole is level: its leg's joints
+            i = SIDES.index(side)
+            fz = wrenches[6 * i + 5]
+            if fz > self._contact_force or (math.isnan(fz) and s[12 + i] > 0.5):
+                self._level_the_sole(context, x, s, side, joints)
+                plant.SetPositionsAndVelocities(ctx, x)
         p_rel, v_rel, weight = {}, {}, {}
         for i, side in enumerate(SIDES):
             fz = wrenches[6 * i + 5]
@@ -237,16 +243,40 @@ class StateEstimator(NoWitnessLeafSystem):
                 out.setdefault(self._leg_side[int(i)], []).append(int(i))
         return out
 
-    def _close_the_chain(self, context, x, s, side, joints) -> None:
-        """A standing leg with an encoder not to trust, the pelvis placed by the other
-        leg: its joints are where its sole stays on its anchor (the closed kinematic
-        chain; a few Gauss-Newton steps from the last estimate, ``x`` changed in place:
-        the joints' positions and their velocities by difference)."""
+    def _level_the_sole(self, context, x, s, side, joints) -> None:
+        """A standing leg with an encoder not to trust: its joints are where its sole
+        lies level on the (flat) ground, with the pelvis's orientation from the IMU (a
+        few Gauss-Newton steps from the last estimate on the sole's tilt; ``x`` changed
+        in place: the joints' positions and their velocities by difference). The tilt
+        fixes the leg's pitch and roll joints, not its hip yaw."""
         plant, ctx = self._plant, self._context
         last = context.get_discrete_state(self._estimate).get_value()
         qi = [self._qi[j] for j in joints]
         vi = [self._vi[j] for j in joints]
         x[qi] = last[qi]
+        frame, world = self._soles[side], plant.world_frame()
+        for _ in range(3):
+            plant.SetPositions(ctx, x[: self._nq])
+            z_S = frame.CalcPoseInWorld(ctx).rotation().matrix()[:, 2]
+            error = np.cross(z_S, [0.0, 0.0, 1.0])  # the turn that levels the sole
+            J = plant.CalcJacobianAngularVelocity(ctx, JacobianWrtVariable.kV, frame, world, world)[
+                :, vi
+            ]
+            step = np.linalg.lstsq(J, error, rcond=1e-3)[0]
+            x[qi] += np.clip(step, -0.2, 0.2)
+        v = (x[qi] - last[qi]) / self._dt
+        s[_VJ][joints] = v
+        x[[self._nq + k for k in vi]] = v
+
+    def _close_the_chain(self, context, x, s, side, joints) -> None:
+        """A standing leg with an encoder not to trust, the pelvis placed by the other
+        leg: its joints are where its sole stays on its anchor (the closed kinematic
+        chain; a few Gauss-Newton steps from ``_level_the_sole``'s, ``x`` changed in
+        place: the joints' positions and their velocities by difference)."""
+        plant, ctx = self._plant, self._context
+        last = context.get_discrete_state(self._estimate).get_value()
+        qi = [self._qi[j] for j in joints]
+        vi = [self._vi[j] for j in joints]
         target = s[_ANCHORS[side]] - s[_P]  # the sole relative to the pelvis, in W
         frame, world = self._soles[side], plant.world_frame()
         for _ in range(3):
