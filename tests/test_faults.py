@@ -427,3 +427,47 @@ def test_the_estimator_predicts_across_the_latency(atlas):
     q_est = x[qi]
     assert q_est[2] == pytest.approx(atlas.q_nominal[qi[2]] + latency * 0.5, rel=1e-9)
     np.testing.assert_allclose(np.delete(q_est, 2), np.delete(atlas.q_nominal[qi], 2))
+
+
+def test_the_fault_monitor_latches_the_first_fault_and_flags_its_encoder():
+    """The FaultMonitor system alone (FixValue inputs, its periodic update by hand)."""
+    from atlas_drake.sensing.fault_monitor import ENCODER_STUCK
+    from atlas_drake.sensing.monitor import FaultMonitor
+
+    dut = FaultMonitor(N_JOINTS, WEIGHT, PERIOD, DT)
+    ctx = dut.CreateDefaultContext()
+    rng = np.random.default_rng(4)
+    dut.GetInputPort("foot_normal_forces").FixValue(ctx, [WEIGHT / 2, WEIGHT / 2])
+    dut.GetInputPort("support_mode").FixValue(ctx, [0.0])
+    dut.GetInputPort("desired_state").FixValue(ctx, np.zeros(2 * N_JOINTS))
+    fault, flags = dut.GetOutputPort("sensor_fault"), dut.GetOutputPort("encoder_faults")
+    q = rng.standard_normal(N_JOINTS)
+    for k in range(30):
+        q_read = q + (1e-4 * rng.standard_normal(N_JOINTS) if k < 10 else 0.0)
+        v_read = 0.01 * rng.standard_normal(N_JOINTS)
+        if k >= 10:
+            q_read = q.copy()
+            q_read[np.arange(N_JOINTS) != 6] += 1e-4 * rng.standard_normal(N_JOINTS - 1)
+            v_read[6] = 0.0  # joint 6 frozen from cycle 10
+        dut.GetInputPort("joint_positions").FixValue(ctx, q_read)
+        dut.GetInputPort("joint_velocities").FixValue(ctx, v_read)
+        ctx.SetTime((k + 1) * PERIOD - 0.75 * DT)
+        ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).Clone())
+        if k < 14:
+            assert fault.Eval(ctx)[0] == 0.0, k
+    code, index, since = fault.Eval(ctx)
+    assert (code, index) == (ENCODER_STUCK, 6)
+    # since: the first repeat (cycle 11 repeats cycle 10's value; in the instruments
+    # the first stuck sample repeats the last good one)
+    assert since == pytest.approx(12 * PERIOD - 0.75 * DT)
+    np.testing.assert_array_equal(flags.Eval(ctx), np.eye(N_JOINTS)[6])
+    for k in range(30, 45):  # joint 6 reads again, joint 2 freezes: the first is kept
+        q_read = q + 1e-4 * rng.standard_normal(N_JOINTS)
+        q_read[2] = q[2]
+        v_read = 0.01 * rng.standard_normal(N_JOINTS)
+        v_read[2] = 0.0
+        dut.GetInputPort("joint_positions").FixValue(ctx, q_read)
+        dut.GetInputPort("joint_velocities").FixValue(ctx, v_read)
+        ctx.SetTime((k + 1) * PERIOD - 0.75 * DT)
+        ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).Clone())
+    assert tuple(fault.Eval(ctx)[:2]) == (ENCODER_STUCK, 6)
