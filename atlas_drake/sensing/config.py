@@ -64,8 +64,9 @@ class SensorsConfig:
     imu_fusion: float = 20.0  # bandwidth of the odometry correction of the IMU velocity [rad/s]
     # Sensing-to-actuation delay: each sensing instant the estimator gets the readings
     # the instruments took ``latency`` earlier (the bus and the robot computer's
-    # filtering), so the torques solved at t act on the robot's state of t - latency.
-    # A whole multiple of plant_config.time_step (0: none) [s].
+    # filtering), and carries its estimate on by ``latency`` at its velocities (as a
+    # robot makes up its known delay). A whole multiple of plant_config.time_step, 0 to
+    # 0.02 (0: none) [s].
     latency: float = 0.0
 
     RANGES: ClassVar[dict] = {

@@ -147,6 +147,14 @@ class Instruments(NoWitnessLeafSystem):
     forced unrestricted update (``ExecuteForcedEvents``; tests); between samples the
     outputs hold (the planner reads ``foot_normal_forces``, for touch-down, at its own
     rate). The outputs are the state: no Python runs when they are read.
+
+    ``faults`` (``sensing.config.Fault``, the scenario's ``faults:``) change what is
+    sampled from their time on (``apply_faults``: a gyro bias or drift added, a stuck
+    encoder repeating its last reading with velocity 0, a dropout reading NaN). With
+    ``config.latency`` > 0 each sample is taken ``latency`` before the sensing instant
+    that publishes it (a queue of samples in the discrete state, after the readings;
+    taken by a second periodic event ``latency mod period`` before each instant, or at
+    the instant itself when the latency is a whole number of periods).
     """
 
     def __init__(
