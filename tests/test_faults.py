@@ -75,8 +75,25 @@ def test_latency_is_checked_against_its_range_and_the_plant_step():
         load_scenario(data="sensors: {mode: perfect, latency: 0.01}")
 
 
-def test_a_fault_on_a_joint_the_model_lacks_is_one_line_exit_2(tmp_path):
-    text = "faults: [{kind: encoder_stuck, time: 1.0, joint: l_leg_knee}]"
+@pytest.mark.parametrize(
+    "text, line",
+    [
+        (
+            "faults: [{kind: encoder_stuck, time: 1.0, joint: l_leg_knee}]",
+            "error: faults[0].joint: the model has no joint 'l_leg_knee': did you mean l_leg_kny?",
+        ),
+        (
+            "faults: [{kind: ft_dropout, time: 1.0, side: left}]",
+            "error: faults[0].duration is needed by kind ft_dropout",
+        ),
+        (
+            "faults: [{kind: imu_stuck, time: 1.0}]",
+            "error: faults[0].kind must be one of ('gyro_bias', 'gyro_drift', "
+            "'encoder_stuck', 'encoder_dropout', 'ft_dropout'), got 'imu_stuck'",
+        ),
+    ],
+)
+def test_a_bad_fault_is_one_line_exit_2_from_the_run_command(text, line, tmp_path):
     result = subprocess.run(
         [
             sys.executable,
@@ -95,9 +112,7 @@ def test_a_fault_on_a_joint_the_model_lacks_is_one_line_exit_2(tmp_path):
         timeout=300,
     )
     assert result.returncode == 2, result.stderr
-    assert result.stderr.strip().splitlines() == [
-        "error: faults[0].joint: the model has no joint 'l_leg_knee': did you mean l_leg_kny?"
-    ]
+    assert result.stderr.strip().splitlines() == [line]
 
 
 # ---------------------------------------------------------------- the instruments
