@@ -295,6 +295,19 @@ def test_the_detectors_stay_quiet_on_noise_free_readings_of_a_still_robot():
     assert _scan(t, q, q_cmd, forces, stance, v) == (None, None)
 
 
+def test_a_still_joint_far_off_its_command_is_not_stuck():
+    """The rear ankle of a long stance stands 0.11 rad off its command, still; its
+    quantised counts repeat (examples/fast_gait.yaml, seed 0, flagged at error 0.1)."""
+    rng = np.random.default_rng(3)
+    cycles = 200
+    t = np.arange(cycles) * PERIOD
+    q = np.tile(rng.uniform(-1, 1, N_JOINTS), (cycles, 1))
+    v = 1e-3 * rng.standard_normal((cycles, N_JOINTS))  # a live joint's velocity reading
+    q_cmd = q - 0.11
+    forces, stance = _standing_forces(cycles, rng)
+    assert _scan(t, q, q_cmd, forces, stance, v) == (None, None)
+
+
 def test_a_stuck_encoder_is_found_by_its_frozen_counts_within_the_frozen_window():
     from atlas_drake.sensing.fault_monitor import ENCODER_STUCK, message
 

@@ -44,9 +44,10 @@ class DetectorConfig:
     frozen_window: int = 5  # cycles of frozen counts, velocity exactly 0, that are stuck [-]
     move: float = 0.005  # commanded range over the window that says "should move" [rad]
     # |command - reading| that says "should move" [rad]: above the tracking errors of a
-    # joint held still (the left wrist's 2 deg standing), which a noise-free encoder
-    # reads constant.
-    error: float = 0.1
+    # joint held still, which a quantised encoder reads constant: the left wrist's 2 deg
+    # standing, and 0.11 rad of the rear ankle's pitch in the deep crouch of
+    # examples/fast_gait.yaml (where 0.1 flagged a healthy encoder).
+    error: float = 0.25
     lost_cycles: int = 3  # NaN readings in a row that make a lost sensor [-]
     flat_force: float = 5.0  # |f_z| under this is no load [N]
     # Of the robot's weight the standing feet's readings sum to at least (a static gait:
