@@ -101,3 +101,20 @@ def run_trace(run: Path, out: Path | None, folder_name: str):
         return None, None, str(e)
     folder = out or path.parent / folder_name
     return trace, folder, folder_problem(folder)
+
+
+def add_scenario_options(parser: argparse.ArgumentParser) -> None:
+    """``--scenario FILE``, ``--scenario-text YAML`` and ``--set NAME=VALUE`` (applied in
+    that order over the defaults: ``sim.scenario.load_scenario``)."""
+    parser.add_argument("--scenario", help="scenario YAML overriding the defaults")
+    parser.add_argument(
+        "--scenario-text",
+        help="YAML text applied after --scenario, e.g. '{gait: {step_length: 0.1}}'",
+    )
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="one scenario value, e.g. --set gait.step_length=0.15 (repeatable; applied last)",
+    )

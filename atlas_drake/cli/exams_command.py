@@ -18,7 +18,7 @@ import json
 import sys
 from pathlib import Path
 
-from atlas_drake.cli import FIGURE_FORMATS, OneLineParser
+from atlas_drake.cli import FIGURE_FORMATS, OneLineParser, add_scenario_options
 
 #: The exams' names and moments (atlas_drake.sim.controller_exams.EXAMS, PUSH_MOMENTS),
 #: spelled here so that --help and bad input need no Drake import.
@@ -53,11 +53,7 @@ def parse_args(argv=None, prog: str = "atlas-drake exams") -> argparse.Namespace
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--scenario", help="scenario YAML overriding the defaults")
-    parser.add_argument("--scenario-text", help="YAML text applied after --scenario")
-    parser.add_argument(
-        "--set", action="append", default=[], metavar="NAME=VALUE", help="one scenario value"
-    )
+    add_scenario_options(parser)
     parser.add_argument(
         "--only", default="stand,tracking,step", help="comma-separated exams (also: push)"
     )

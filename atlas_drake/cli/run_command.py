@@ -18,7 +18,7 @@ import datetime
 import sys
 from pathlib import Path
 
-from atlas_drake.cli import OneLineParser, add_figure_options, folder_problem
+from atlas_drake.cli import OneLineParser, add_figure_options, add_scenario_options, folder_problem
 
 #: The choices of --action-map and --controller (planning.config.ACTION_MAPS,
 #: control.config.CONTROLLER_MODES), spelled here so that --help and a bad option need
@@ -39,18 +39,7 @@ def parse_args(argv=None, prog: str = "python -m atlas_drake.run") -> argparse.N
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--scenario", help="scenario YAML overriding the defaults")
-    parser.add_argument(
-        "--scenario-text",
-        help="YAML text applied after --scenario, e.g. '{gait: {step_length: 0.1}}'",
-    )
-    parser.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="one scenario value, e.g. --set gait.step_length=0.15 (repeatable; applied last)",
-    )
+    add_scenario_options(parser)
     parser.add_argument("--steps", type=int, help="number of steps to walk (default 6)")
     parser.add_argument(
         "--goal",
