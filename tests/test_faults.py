@@ -499,3 +499,20 @@ def test_the_fault_monitor_latches_the_first_fault_and_flags_its_encoder():
         ctx.SetTime((k + 1) * PERIOD - 0.75 * DT)
         ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx).Clone())
     assert tuple(fault.Eval(ctx)[:2]) == (ENCODER_STUCK, 6)
+
+
+def test_an_untracked_joint_off_its_command_is_not_stuck():
+    """An arm joint wanders from its command (weak posture task; a 20 kg payload takes
+    it past ``error``) while its quantised counts repeat: only tracked joints (legs,
+    back) are judged by their commands; a frozen count with zero velocity still counts."""
+    from atlas_drake.sensing.fault_monitor import DetectorConfig, stuck_encoders
+
+    cycles, joints = 12, 3
+    q = np.tile([0.1, 0.2, 0.3], (cycles, 1))
+    q_cmd = q + 0.4  # every joint far off its command, all frozen
+    v = 1e-4 * np.ones((cycles, joints))  # live velocity readings
+    tracked = np.array([True, False, False])
+    assert list(stuck_encoders(q, q_cmd, v, DetectorConfig(), tracked)) == [0]
+    assert list(stuck_encoders(q, q_cmd, v, DetectorConfig())) == [0, 1, 2]
+    v[:, 2] = 0.0  # a stuck encoder's velocity reads 0: found, tracked or not
+    assert list(stuck_encoders(q, q_cmd, v, DetectorConfig(), tracked)) == [0, 2]

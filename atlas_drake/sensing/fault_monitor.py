@@ -80,11 +80,16 @@ def stuck_encoders(
     q_cmd: np.ndarray,
     v_read: np.ndarray | None = None,
     config=DetectorConfig(),
+    tracked: np.ndarray | None = None,
 ) -> np.ndarray:
     """Indices of the joints whose encoder is stuck over a window: ``q_read`` and
     ``q_cmd`` (window, joints) the readings and the commanded positions [rad], ``v_read``
     (window, joints) the velocity readings [rad/s] (None: not used), oldest first (NaN
-    readings are not stuck: ``lost_sensors``)."""
+    readings are not stuck: ``lost_sensors``). ``tracked`` (joints, bool; None: all):
+    the joints whose commands the controller holds them to (the legs and the back), the
+    only ones a frozen reading off or away from its command tells as stuck: the arms and
+    the neck, on a weak posture task, wander from their commands (with a 20 kg payload,
+    past ``error``) while their quantised counts repeat."""
     q_read, q_cmd = np.asarray(q_read, float), np.asarray(q_cmd, float)
     stuck = np.zeros(q_read.shape[1], dtype=bool)
     n = config.frozen_window
@@ -96,7 +101,8 @@ def stuck_encoders(
         frozen = np.all(q == q[-1], axis=0) & np.isfinite(q[-1])
         moving = np.ptp(cmd, axis=0) >= config.move
         off = np.abs(cmd[-1] - q[-1]) >= config.error
-        stuck |= frozen & (moving | off)
+        watched = True if tracked is None else np.asarray(tracked, dtype=bool)
+        stuck |= frozen & (moving | off) & watched
     return np.flatnonzero(stuck)
 
 
@@ -137,10 +143,11 @@ def first_fault(
     weight: float,
     v_read: np.ndarray | None = None,
     config=DetectorConfig(),
+    tracked: np.ndarray | None = None,
 ) -> SensorFault | None:
     """The first fault the window shows (lost sensors, then stuck encoders, then dead
     F/T sensors; the lowest index first), or None: ``t`` (window,) the samples' times
-    [s], the other arguments as the detectors take them."""
+    [s], the other arguments as the detectors take them (``tracked``: ``stuck_encoders``)."""
     t = np.asarray(t, float)
     lost_q = lost_sensors(q_read, config)
     if lost_q.size:
@@ -148,7 +155,7 @@ def first_fault(
     lost_f = lost_sensors(forces, config)
     if lost_f.size:
         return SensorFault(FT_LOST, int(lost_f[0]), float(t[-config.lost_cycles]))
-    stuck = stuck_encoders(q_read, q_cmd, v_read, config)
+    stuck = stuck_encoders(q_read, q_cmd, v_read, config, tracked)
     if stuck.size:
         j = int(stuck[0])
         q = np.asarray(q_read, float)[:, j]

@@ -50,9 +50,12 @@ class FaultMonitor(NoWitnessLeafSystem):
         period: float,
         time_step: float,
         config: DetectorConfig | None = None,
+        tracked: np.ndarray | None = None,
     ):
         super().__init__()
         self._n, self._weight = n_joints, float(weight)
+        # The joints held to their commands (``fault_monitor.stuck_encoders``; None: all).
+        self._tracked = None if tracked is None else np.asarray(tracked, dtype=bool)
         self._config = config or DetectorConfig()
         self._row = 1 + 3 * n_joints + 4
         self._q = self.DeclareVectorInputPort("joint_positions", n_joints)
@@ -100,6 +103,7 @@ class FaultMonitor(NoWitnessLeafSystem):
             self._weight,
             window[:, 5 + 2 * n :],
             self._config,
+            self._tracked,
         )
         discrete_state.get_mutable_vector(self._history).SetFromVector(
             np.concatenate([rows.ravel(), [count]])

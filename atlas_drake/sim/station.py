@@ -195,6 +195,7 @@ def build_station(
                 control_plant.CalcTotalMass(control_plant.CreateDefaultContext()) * 9.81,
                 scenario.sensors.period,
                 scenario.plant_config.time_step,
+                tracked=_legs_and_back(model),
             ),
         )
         instruments = builder.GetSubsystemByName("instruments")
@@ -339,3 +340,11 @@ def make_simulator(station: Station, q0: np.ndarray | None = None) -> Simulator:
         station.estimator.set_start(station.estimator.GetMyMutableContextFromRoot(context), x0)
     simulator.Initialize()
     return simulator
+
+
+def _legs_and_back(model) -> np.ndarray:
+    """(joints,) bool: the legs' and the back's joints, which the controller holds to
+    their commands (the fault monitor's ``tracked``)."""
+    tracked = np.zeros(len(model.joint_names), dtype=bool)
+    tracked[np.concatenate([model.leg("left"), model.leg("right"), model.groups["back"]])] = True
+    return tracked
