@@ -75,6 +75,14 @@ def test_latency_is_checked_against_its_range_and_the_plant_step():
         load_scenario(data="sensors: {mode: perfect, latency: 0.01}")
 
 
+def _run(text: str, out, *args: str, timeout: float) -> subprocess.CompletedProcess:
+    """``python -m atlas_drake.run`` with scenario text ``text`` into ``out`` (quiet,
+    no replay, no plots), then ``args``."""
+    command = [sys.executable, "-m", "atlas_drake.run", *args, "--scenario-text", text]
+    command += ["--out", str(out), "--quiet", "--no-replay", "--no-plots"]
+    return subprocess.run(command, capture_output=True, text=True, timeout=timeout)
+
+
 @pytest.mark.parametrize(
     "text, line",
     [
@@ -94,23 +102,7 @@ def test_latency_is_checked_against_its_range_and_the_plant_step():
     ],
 )
 def test_a_bad_fault_is_one_line_exit_2_from_the_run_command(text, line, tmp_path):
-    result = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "atlas_drake.run",
-            "--scenario-text",
-            text,
-            "--out",
-            str(tmp_path / "r"),
-            "--quiet",
-            "--no-replay",
-            "--no-plots",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    result = _run(text, tmp_path / "r", timeout=300)
     assert result.returncode == 2, result.stderr
     assert result.stderr.strip().splitlines() == [line]
 
@@ -397,27 +389,7 @@ def test_a_walk_with_an_encoder_stuck_early_stops_standing_and_names_it(tmp_path
     """The stance knee sticks in the first swing (1.77 to 4.2 s): the robot stops on
     one foot, that knee estimated from its level sole, and stands."""
     text = "faults: [{kind: encoder_stuck, time: 2.0, joint: r_leg_kny}]"
-    result = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "atlas_drake.run",
-            "--steps",
-            "2",
-            "--seed",
-            "0",
-            "--scenario-text",
-            text,
-            "--out",
-            str(tmp_path / "r"),
-            "--quiet",
-            "--no-replay",
-            "--no-plots",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+    result = _run(text, tmp_path / "r", "--steps", "2", "--seed", "0", timeout=600)
     assert result.returncode in (0, 1), result.stderr
     summary = json.loads((tmp_path / "r" / "summary.json").read_text())
     assert not summary["fell"], summary["end_reason"]
